@@ -1,0 +1,32 @@
+//! The one error type of `biped_sim`.
+
+/// Everything that can go wrong in `biped_sim`. The bindings crate converts it into Python
+/// exceptions in one place (`ValueError` for bad input, `RuntimeError` for failed simulation).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A parameter or input value is outside its valid range.
+    #[error("invalid {name}: got {value}, expected {expected}")]
+    InvalidParameter {
+        /// Name of the argument or parameter, as the user spelled it.
+        name: String,
+        /// The offending value, formatted for the message.
+        value: String,
+        /// What would have been accepted.
+        expected: String,
+    },
+}
+
+/// `Result` with [`Error`].
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    /// Builds an [`Error::InvalidParameter`].
+    pub fn invalid(name: &str, value: impl std::fmt::Display, expected: &str) -> Self {
+        Error::InvalidParameter {
+            name: name.to_owned(),
+            value: value.to_string(),
+            expected: expected.to_owned(),
+        }
+    }
+}

@@ -1,0 +1,16 @@
+//! `biped_sim`: the walking machine of Morimoto et al., "Poincaré-map-based reinforcement
+//! learning for biped walking", in pure Rust.
+//!
+//! Conventions used throughout (SI units: m, s, rad, N·m):
+//! - x forward, y up; the robot walks in the sagittal (x, y) plane.
+//! - Joint order everywhere: `[hip_L, knee_L, hip_R, knee_R]` (see [`sensors::Joint`]).
+//! - Hip angle: thigh relative to trunk, flexion (foot forward) positive.
+//!   Knee angle: shin relative to thigh, flexion (foot backward, knee bent) positive.
+//! - Phase φ ∈ [0, 2π): φ = 0 at left touchdown; the left leg follows the nominal pattern at φ,
+//!   the right leg at φ + π.
+
+pub mod error;
+pub mod sensors;
+
+pub use error::{Error, Result};
+pub use sensors::{Joint, SensorReading, JOINT_COUNT};

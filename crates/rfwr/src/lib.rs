@@ -1,0 +1,1 @@
+//! Receptive Field Weighted Regression (RFWR) with recursive least squares.

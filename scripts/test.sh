@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Every test of the project: Rust (workspace, no Python) then Python (the built package).
+# Installs what the tests need first, so it runs on a fresh machine.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== cargo fmt / clippy / test"
+cargo fmt --all -- --check
+cargo clippy --workspace --all-targets --quiet -- -D warnings
+cargo test --workspace --exclude pmrl_py --quiet
+
+echo "== build and install the package with its test extras"
+python3 -m pip install --quiet --upgrade pip
+python3 -m pip install --quiet ".[test]"
+
+echo "== ruff / stubtest"
+python3 -m ruff check python tests benches
+python3 -m mypy.stubtest pmrl._core
+
+echo "== pytest"
+python3 -m pytest -q
