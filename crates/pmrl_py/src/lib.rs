@@ -1,1 +1,16 @@
-//! PyO3 bindings (placeholder).
+//! `pmrl._core`: the PyO3 bindings of pmrl. This crate converts types and errors and nothing
+//! else; every algorithm lives in the pure crates (`rfwr`, `biped_sim`).
+//!
+//! Each bound area has one file with a `register` function called from [`_core`].
+
+mod convert;
+mod errors;
+
+use pyo3::prelude::*;
+
+/// The native module, imported by the Python package as `pmrl._core`.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
