@@ -15,6 +15,9 @@ pub enum Error {
         /// What would have been accepted.
         expected: String,
     },
+    /// A numerical computation failed on valid input (for example a singular linear system).
+    #[error("numerical failure: {0}")]
+    Numerical(String),
 }
 
 /// `Result` with [`Error`].

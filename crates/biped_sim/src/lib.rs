@@ -9,8 +9,23 @@
 //! - Phase φ ∈ [0, 2π): φ = 0 at left touchdown; the left leg follows the nominal pattern at φ,
 //!   the right leg at φ + π.
 
+pub mod controller;
 pub mod error;
+pub mod gait;
+pub mod minjerk;
+pub mod modulation;
+pub mod oscillator;
+pub mod pattern;
+pub mod pd;
 pub mod sensors;
+pub mod stance;
 
+pub use controller::{ControllerParams, ControllerSnapshot, SectionCrossing, WalkingController};
 pub use error::{Error, Result};
+pub use gait::{Leg, Section};
+pub use minjerk::{detect_via_points, Boundary, MinJerk, ViaPoints};
+pub use modulation::Action;
+pub use oscillator::OscillatorParams;
+pub use pattern::{JointKind, NominalPattern};
+pub use pd::PdGains;
 pub use sensors::{Joint, SensorReading, JOINT_COUNT};
