@@ -101,6 +101,14 @@ impl Section {
 /// Wraps a phase (rad) into [0, 2π).
 #[inline]
 pub fn wrap_phase(phase: f64) -> f64 {
+    // Fast paths for the per-tick cases (within one period of the range); x − 2π is exact
+    // there, so they agree with the general path bit for bit.
+    if (0.0..TAU).contains(&phase) {
+        return phase;
+    }
+    if (TAU..2.0 * TAU).contains(&phase) {
+        return phase - TAU;
+    }
     let wrapped = phase.rem_euclid(TAU);
     // rem_euclid can round up to exactly 2π for tiny negative inputs.
     if wrapped >= TAU {

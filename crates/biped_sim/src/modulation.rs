@@ -120,7 +120,8 @@ pub(crate) fn validated_selection(
         if position > 0 && sorted[position - 1] == i {
             return Err(Error::invalid(name, i, "each via-point index at most once"));
         }
-        if window_phase(phase) <= WINDOW_START_RAD {
+        let window = window_phase(phase);
+        if !(window > WINDOW_START_RAD && window < WINDOW_END_RAD) {
             return Err(Error::invalid(
                 name,
                 format!("index {i} at leg phase {phase} rad"),

@@ -140,7 +140,13 @@ impl MinJerk {
     /// exactly.
     #[inline]
     pub fn position(&self, t: f64) -> f64 {
-        self.derivative(t, 0)
+        match self.locate(t) {
+            Located::Inside { segment, s, .. } => {
+                let c = &self.coefficients[segment];
+                ((((c[5] * s + c[4]) * s + c[3]) * s + c[2]) * s + c[1]) * s + c[0]
+            }
+            Located::Held { value } => value,
+        }
     }
 
     /// The `order`-th time derivative at `t`: 0 position, 1 velocity, 2 acceleration, 3 jerk,
@@ -148,6 +154,21 @@ impl MinJerk {
     /// that starts there is used.
     #[inline]
     pub fn derivative(&self, t: f64, order: usize) -> f64 {
+        if order == 0 {
+            return self.position(t);
+        }
+        match self.locate(t) {
+            Located::Inside { segment, s, width } => {
+                polynomial_derivative(&self.coefficients[segment], s, order)
+                    / width.powi(order as i32)
+            }
+            Located::Held { .. } => 0.0,
+        }
+    }
+
+    /// The segment and normalised time of `t`, or the held end value outside a clamped span.
+    #[inline]
+    fn locate(&self, t: f64) -> Located {
         let first = self.breaks[0];
         let last = self.breaks[self.breaks.len() - 1];
         let t = match self.boundary {
@@ -157,19 +178,17 @@ impl MinJerk {
                 first + (t - first).rem_euclid(period)
             }
             Boundary::Periodic { .. } => t,
-            Boundary::Clamped { .. } => {
-                if t < first {
-                    return if order == 0 { self.values[0] } else { 0.0 };
+            Boundary::Clamped { .. } if t < first => {
+                return Located::Held {
+                    value: self.values[0],
                 }
-                if t > last {
-                    return if order == 0 {
-                        self.values[self.values.len() - 1]
-                    } else {
-                        0.0
-                    };
-                }
-                t
             }
+            Boundary::Clamped { .. } if t > last => {
+                return Located::Held {
+                    value: self.values[self.values.len() - 1],
+                }
+            }
+            Boundary::Clamped { .. } => t,
         };
         let segment = self
             .breaks
@@ -178,8 +197,11 @@ impl MinJerk {
             .min(self.coefficients.len() - 1);
         let start = self.breaks[segment];
         let width = self.breaks[segment + 1] - start;
-        let s = (t - start) / width;
-        polynomial_derivative(&self.coefficients[segment], s, order) / width.powi(order as i32)
+        Located::Inside {
+            segment,
+            s: (t - start) / width,
+            width,
+        }
     }
 
     /// The jerk integral ∫ (d³x/dt³)² dt over the via-point span (one period when periodic),
@@ -201,6 +223,12 @@ impl MinJerk {
             })
             .sum()
     }
+}
+
+/// Where a time falls: inside a segment, or outside a clamped span where the end value holds.
+enum Located {
+    Inside { segment: usize, s: f64, width: f64 },
+    Held { value: f64 },
 }
 
 /// Checks the via-points and boundary conditions, naming the offending argument.
@@ -432,6 +460,7 @@ fn jerk_snap_forms(ratio: f64, at_end: bool) -> [[f64; 6]; 2] {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 mod tests {
     use super::*;
 
