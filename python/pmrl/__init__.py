@@ -2,8 +2,25 @@
 
 The public API is re-exported here; the native parts live in :mod:`pmrl._core`, which users
 never need to import directly.
+
+Controller conventions (SI units): joint order ``[hip_L, knee_L, hip_R, knee_R]``; angles in
+rad, hip flexion (foot forward) and knee flexion positive; gait phase ``φ ∈ [0, 2π)`` with
+``φ = 0`` at left touchdown, the left leg following the pattern at ``φ`` and the right at
+``φ + π``; torques in N·m.
 """
 
-from pmrl._core import __version__
+from pmrl._core import (
+    MinJerk,
+    NominalPattern,
+    WalkingController,
+    __version__,
+    detect_via_points,
+)
 
-__all__ = ["__version__"]
+__all__ = [
+    "MinJerk",
+    "NominalPattern",
+    "WalkingController",
+    "__version__",
+    "detect_via_points",
+]

@@ -3,8 +3,11 @@
 //!
 //! Each bound area has one file with a `register` function called from [`_core`].
 
+mod controller;
 mod convert;
 mod errors;
+mod minjerk;
+mod pattern;
 
 use pyo3::prelude::*;
 
@@ -12,5 +15,8 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    minjerk::register(m)?;
+    pattern::register(m)?;
+    controller::register(m)?;
     Ok(())
 }
