@@ -15,6 +15,15 @@ pub enum Error {
         /// What would have been accepted.
         expected: String,
     },
+    /// The physics produced a non-finite value (or is stopped after one): the state is left at
+    /// the last finite step. Call `reset` or `set_state` to continue.
+    #[error("simulation diverged at t = {time_s} s: {detail}")]
+    SimulationDiverged {
+        /// Simulated time of the failed step, s.
+        time_s: f64,
+        /// What went wrong.
+        detail: String,
+    },
 }
 
 /// `Result` with [`Error`].

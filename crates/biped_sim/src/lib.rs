@@ -10,6 +10,7 @@
 //!   the right leg at φ + π.
 
 pub mod error;
+pub mod plant;
 pub mod sensors;
 
 pub use error::{Error, Result};

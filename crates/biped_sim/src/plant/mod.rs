@@ -1,0 +1,18 @@
+//! The simulated robot: the paper's planar five-link biped (Table I, Fig. 1) with round feet and
+//! no ankles, on a boom that keeps it in the sagittal plane and holds its trunk upright,
+//! simulated with Rapier's reduced-coordinate multibodies at Δt = 1 ms.
+//!
+//! - [`params`]: [`BipedParams`], every physical value with its unit and reason.
+//! - [`BipedPlant`]: step with joint torques, read the state, sense, named queries.
+//! - [`pd_rollout`]: many steps under the PD servo of eq. 11 in one call (benches, bindings).
+
+mod biped_plant;
+mod build;
+mod kinematics;
+pub mod params;
+mod rollout;
+
+pub use biped_plant::{BipedPlant, MAX_TORQUE_N_M, STANDING_KNEE_RAD, STANDING_SPREAD_RAD};
+pub use kinematics::{Coordinates, Side, COORDINATE_COUNT};
+pub use params::{BipedParams, ParamEntry, METAL_GROUND_FRICTION};
+pub use rollout::{pd_rollout, pd_torques, PdGains};
