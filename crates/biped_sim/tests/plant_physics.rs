@@ -1,6 +1,9 @@
 //! Physics of the bare plant against closed forms: energy conservation, the standing PD,
 //! free motion of the boom with its added masses and friction.
 
+// Tests fail by panicking; expect() names what was expected.
+#![allow(clippy::expect_used)]
+
 use biped_sim::plant::{BipedParams, BipedPlant, Side};
 
 /// Hanging, with both legs swinging from rest, no damping and no torque.
