@@ -7,7 +7,6 @@ use pyo3::exceptions::PyValueError;
 use pyo3::PyErr;
 
 /// Converts a `biped_sim` error into the matching Python exception.
-#[allow(dead_code)] // used as soon as the first biped_sim binding lands
 pub(crate) fn sim_error(err: biped_sim::Error) -> PyErr {
     match err {
         biped_sim::Error::InvalidParameter { .. } => PyValueError::new_err(err.to_string()),

@@ -5,6 +5,7 @@
 
 mod convert;
 mod errors;
+mod plant;
 
 use pyo3::prelude::*;
 
@@ -12,5 +13,6 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    plant::register(m)?;
     Ok(())
 }

@@ -1,0 +1,234 @@
+//! `pmrl.BipedSim`: the bare simulated robot (`biped_sim::plant::BipedPlant`).
+
+use std::collections::HashMap;
+
+use biped_sim::plant::{pd_rollout, BipedParams, BipedPlant, PdGains, Side, COORDINATE_COUNT};
+use biped_sim::JOINT_COUNT;
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::to_array;
+use crate::errors::{invalid, sim_error};
+
+/// Registers `BipedSim` in the native module.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<BipedSim>()
+}
+
+/// The five-link biped on its boom, stepped 1 ms at a time with joint torques.
+#[pyclass(module = "pmrl._core")]
+pub(crate) struct BipedSim {
+    plant: BipedPlant,
+}
+
+/// Applies a dict of overrides to the defaults; unknown keys are reported together, sorted.
+fn params_from(overrides: Option<HashMap<String, f64>>) -> PyResult<BipedParams> {
+    let mut params = BipedParams::default();
+    let Some(overrides) = overrides else {
+        return Ok(params);
+    };
+    let known: Vec<&str> = params.entries().iter().map(|e| e.key).collect();
+    let mut unknown: Vec<&str> = overrides
+        .keys()
+        .map(String::as_str)
+        .filter(|k| !known.contains(k))
+        .collect();
+    if !unknown.is_empty() {
+        unknown.sort_unstable();
+        return Err(invalid(
+            "params",
+            format!("unknown keys {unknown:?}"),
+            &format!("keys among {known:?}"),
+        ));
+    }
+    for (key, value) in &overrides {
+        params.set(key, *value).map_err(sim_error)?;
+    }
+    Ok(params)
+}
+
+/// A fixed-length float vector from any array-like, with a `ValueError` naming `name`.
+fn fixed<const N: usize>(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; N]> {
+    let array = to_array(py, obj, name)?;
+    if array.shape != [N] {
+        return Err(invalid(
+            name,
+            format!("an array of shape {:?}", array.shape),
+            &format!("shape ({N},)"),
+        ));
+    }
+    let mut out = [0.0; N];
+    out.copy_from_slice(&array.data);
+    Ok(out)
+}
+
+/// Per-joint gains from a scalar or a length-4 array-like.
+fn gains(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; JOINT_COUNT]> {
+    let array = to_array(py, obj, name)?;
+    match array.shape.as_slice() {
+        [] => Ok([array.data[0]; JOINT_COUNT]),
+        [JOINT_COUNT] => Ok(std::array::from_fn(|j| array.data[j])),
+        shape => Err(invalid(
+            name,
+            format!("an array of shape {shape:?}"),
+            "a number or shape (4,)",
+        )),
+    }
+}
+
+fn side(name: &str) -> PyResult<Side> {
+    match name {
+        "left" => Ok(Side::Left),
+        "right" => Ok(Side::Right),
+        other => Err(invalid("side", format!("{other:?}"), "'left' or 'right'")),
+    }
+}
+
+#[pymethods]
+impl BipedSim {
+    #[new]
+    #[pyo3(signature = (params=None, *, hanging=false))]
+    fn new(params: Option<HashMap<String, f64>>, hanging: bool) -> PyResult<Self> {
+        let plant = BipedPlant::new(params_from(params)?, hanging).map_err(sim_error)?;
+        Ok(Self { plant })
+    }
+
+    /// Every physical value in use, SI units (see `param_info` for units and reasons).
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        for entry in self.plant.params().entries() {
+            dict.set_item(entry.key, entry.value)?;
+        }
+        Ok(dict)
+    }
+
+    /// `{key: (unit, doc)}` for every parameter.
+    #[staticmethod]
+    fn param_info(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let dict = PyDict::new(py);
+        for entry in BipedParams::default().entries() {
+            dict.set_item(entry.key, (entry.unit, entry.doc))?;
+        }
+        Ok(dict)
+    }
+
+    #[getter]
+    fn hanging(&self) -> bool {
+        self.plant.is_hanging()
+    }
+
+    #[getter]
+    fn time(&self) -> f64 {
+        self.plant.time_s()
+    }
+
+    #[getter]
+    fn timestep(&self) -> f64 {
+        self.plant.params().timestep_s
+    }
+
+    fn state<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let (q, qd) = self.plant.state();
+        (PyArray1::from_slice(py, &q), PyArray1::from_slice(py, &qd))
+    }
+
+    fn set_state(
+        &mut self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        qd: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let q = fixed::<COORDINATE_COUNT>(py, q, "q")?;
+        let qd = fixed::<COORDINATE_COUNT>(py, qd, "qd")?;
+        self.plant.set_state(&q, &qd).map_err(sim_error)
+    }
+
+    fn reset(&mut self) -> PyResult<()> {
+        self.plant.reset().map_err(sim_error)
+    }
+
+    fn step(&mut self, py: Python<'_>, tau: &Bound<'_, PyAny>) -> PyResult<()> {
+        let tau = fixed::<JOINT_COUNT>(py, tau, "tau")?;
+        self.plant.step(&tau).map_err(sim_error)
+    }
+
+    #[pyo3(signature = (targets, kp, kd))]
+    fn step_pd_many<'py>(
+        &mut self,
+        py: Python<'py>,
+        targets: &Bound<'py, PyAny>,
+        kp: &Bound<'py, PyAny>,
+        kd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let array = to_array(py, targets, "targets")?;
+        let rows = match array.shape.as_slice() {
+            [rows, JOINT_COUNT] => *rows,
+            shape => {
+                return Err(invalid(
+                    "targets",
+                    format!("an array of shape {shape:?}"),
+                    "shape (n, 4)",
+                ))
+            }
+        };
+        let gains = PdGains {
+            kp: gains(py, kp, "kp")?,
+            kd: gains(py, kd, "kd")?,
+        };
+        let targets: Vec<[f64; JOINT_COUNT]> = array
+            .data
+            .chunks_exact(JOINT_COUNT)
+            .map(|row| std::array::from_fn(|j| row[j]))
+            .collect();
+        let plant = &mut self.plant;
+        let states = py
+            .detach(|| pd_rollout(plant, &targets, &gains))
+            .map_err(sim_error)?;
+        let flat: Vec<f64> = states.into_iter().flatten().collect();
+        PyArray1::from_vec(py, flat).reshape([rows, 2 * COORDINATE_COUNT])
+    }
+
+    fn hip_height(&self) -> f64 {
+        self.plant.hip_height_m()
+    }
+
+    fn hip_position(&self) -> (f64, f64) {
+        let [x, y] = self.plant.hip_position_m();
+        (x, y)
+    }
+
+    fn hip_velocity(&self) -> (f64, f64) {
+        let [x, y] = self.plant.hip_velocity_m_s();
+        (x, y)
+    }
+
+    fn foot_heights(&self) -> (f64, f64) {
+        (
+            self.plant.foot_height_m(Side::Left),
+            self.plant.foot_height_m(Side::Right),
+        )
+    }
+
+    fn foot_position(&self, side_name: &str) -> PyResult<(f64, f64)> {
+        let [x, y] = self.plant.foot_lowest_point_m(side(side_name)?);
+        Ok((x, y))
+    }
+
+    fn foot_contacts(&self) -> (bool, bool) {
+        let [left, right] = self.plant.foot_contacts();
+        (left, right)
+    }
+
+    fn stance_state(&self, stance: &str) -> PyResult<(f64, f64)> {
+        Ok(self.plant.stance_state(side(stance)?))
+    }
+
+    fn energy(&self) -> f64 {
+        self.plant.mechanical_energy_j()
+    }
+}
