@@ -87,6 +87,8 @@ fn side(name: &str) -> PyResult<Side> {
 
 #[pymethods]
 impl BipedSim {
+    /// `BipedSim(params=None, *, hanging=False)`: `params` overrides any value of `params`
+    /// (unknown keys raise ValueError); `hanging` pins the hip in the air, legs free.
     #[new]
     #[pyo3(signature = (params=None, *, hanging=false))]
     fn new(params: Option<HashMap<String, f64>>, hanging: bool) -> PyResult<Self> {
@@ -114,21 +116,25 @@ impl BipedSim {
         Ok(dict)
     }
 
+    /// Whether the hip is pinned in the air.
     #[getter]
     fn hanging(&self) -> bool {
         self.plant.is_hanging()
     }
 
+    /// Simulated time since construction or `reset`, s.
     #[getter]
     fn time(&self) -> f64 {
         self.plant.time_s()
     }
 
+    /// Length of one `step`, s (1 ms).
     #[getter]
     fn timestep(&self) -> f64 {
         self.plant.params().timestep_s
     }
 
+    /// `(q, qd)`: q = [x_hip, y_hip, hip_L, knee_L, hip_R, knee_R] (m, rad; flexion positive).
     fn state<'py>(
         &self,
         py: Python<'py>,
@@ -137,6 +143,7 @@ impl BipedSim {
         (PyArray1::from_slice(py, &q), PyArray1::from_slice(py, &qd))
     }
 
+    /// Teleports to `(q, qd)` (shape (6,) each); while hanging the hip is pinned at q[0:2].
     fn set_state(
         &mut self,
         py: Python<'_>,
@@ -148,15 +155,19 @@ impl BipedSim {
         self.plant.set_state(&q, &qd).map_err(sim_error)
     }
 
+    /// Returns exactly to the initial state at time 0.
     fn reset(&mut self) -> PyResult<()> {
         self.plant.reset().map_err(sim_error)
     }
 
+    /// One 1 ms step with torques `tau = [hip_L, knee_L, hip_R, knee_R]`, N·m.
     fn step(&mut self, py: Python<'_>, tau: &Bound<'_, PyAny>) -> PyResult<()> {
         let tau = fixed::<JOINT_COUNT>(py, tau, "tau")?;
         self.plant.step(&tau).map_err(sim_error)
     }
 
+    /// Steps once per row of `targets` (n, 4) with PD torques kp (θd − θ) − kd θ̇ (eq. 11,
+    /// gains scalar or (4,)), in Rust; returns the (n, 12) states `[q, qd]` after each step.
     #[pyo3(signature = (targets, kp, kd))]
     fn step_pd_many<'py>(
         &mut self,
@@ -193,20 +204,24 @@ impl BipedSim {
         PyArray1::from_vec(py, flat).reshape([rows, 2 * COORDINATE_COUNT])
     }
 
+    /// Hip height above the ground, m.
     fn hip_height(&self) -> f64 {
         self.plant.hip_height_m()
     }
 
+    /// Hip `(x, y)`, m.
     fn hip_position(&self) -> (f64, f64) {
         let [x, y] = self.plant.hip_position_m();
         (x, y)
     }
 
+    /// Hip `(ẋ, ẏ)`, m/s.
     fn hip_velocity(&self) -> (f64, f64) {
         let [x, y] = self.plant.hip_velocity_m_s();
         (x, y)
     }
 
+    /// Heights of the feet's lowest points `(left, right)`, m.
     fn foot_heights(&self) -> (f64, f64) {
         (
             self.plant.foot_height_m(Side::Left),
@@ -214,20 +229,24 @@ impl BipedSim {
         )
     }
 
+    /// Lowest point `(x, y)` of the `'left'` or `'right'` foot, m.
     fn foot_position(&self, side_name: &str) -> PyResult<(f64, f64)> {
         let [x, y] = self.plant.foot_lowest_point_m(side(side_name)?);
         Ok((x, y))
     }
 
+    /// Geometric foot contact `(left, right)`.
     fn foot_contacts(&self) -> (bool, bool) {
         let [left, right] = self.plant.foot_contacts();
         (left, right)
     }
 
+    /// `(d, ḋ)` for the given stance foot: hip x minus contact-point x, m, and its rate, m/s.
     fn stance_state(&self, stance: &str) -> PyResult<(f64, f64)> {
         Ok(self.plant.stance_state(side(stance)?))
     }
 
+    /// Total mechanical energy, J (ground as potential reference).
     fn energy(&self) -> f64 {
         self.plant.mechanical_energy_j()
     }

@@ -1,0 +1,69 @@
+//! Plant throughput: 1 ms steps per second, single thread, with eq. 11 PD torques computed in
+//! the loop (`cargo bench -p biped_sim --bench plant`). Inputs are deterministic (no RNG needed).
+
+use std::hint::black_box;
+
+use biped_sim::plant::{pd_torques, BipedParams, BipedPlant, PdGains};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+
+/// Steps per measured iteration.
+const STEPS: u64 = 1000;
+
+/// Targets that swing the legs back and forth at the paper's gait frequency (ω = 7 rad/s), so
+/// that feet make and break contact.
+fn swinging_target(step: u64) -> [f64; 4] {
+    let phase = 7.0 * step as f64 * 1e-3;
+    [
+        0.1 + 0.3 * phase.sin(),
+        0.4 + 0.3 * phase.cos(),
+        0.1 - 0.3 * phase.sin(),
+        0.4 - 0.3 * phase.cos(),
+    ]
+}
+
+fn run(plant: &mut BipedPlant, gains: &PdGains, target: impl Fn(u64) -> [f64; 4], start: u64) {
+    for step in start..start + STEPS {
+        let reading = plant.sense();
+        let torques = pd_torques(
+            gains,
+            &target(step),
+            &reading.joint_angles_rad,
+            &reading.joint_velocities_rad_s,
+        );
+        if plant.step(black_box(&torques)).is_err() {
+            // A bench that silently skipped steps would report a false rate.
+            std::process::abort();
+        }
+    }
+}
+
+fn bench_plant(c: &mut Criterion) {
+    let gains = PdGains {
+        kp: [4.0, 9.0, 4.0, 9.0],
+        kd: [0.1; 4],
+    };
+    let mut group = c.benchmark_group("plant");
+    group.throughput(Throughput::Elements(STEPS));
+    for (name, hanging) in [
+        ("standing_pd_1000_steps", false),
+        ("hanging_pd_1000_steps", true),
+    ] {
+        let Ok(mut plant) = BipedPlant::new(BipedParams::default(), hanging) else {
+            std::process::abort();
+        };
+        let (q0, _) = plant.state();
+        let hold = [q0[2], q0[3], q0[4], q0[5]];
+        let target = move |step: u64| if hanging { swinging_target(step) } else { hold };
+        let mut start = 0;
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                run(&mut plant, &gains, target, start);
+                start += STEPS;
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_plant);
+criterion_main!(benches);
