@@ -3,13 +3,14 @@
 The public API is re-exported here; the native parts live in :mod:`pmrl._core`, which users
 never need to import directly.
 
-Controller conventions (SI units): joint order ``[hip_L, knee_L, hip_R, knee_R]``; angles in
-rad, hip flexion (foot forward) and knee flexion positive; gait phase ``φ ∈ [0, 2π)`` with
-``φ = 0`` at left touchdown, the left leg following the pattern at ``φ`` and the right at
-``φ + π``; torques in N·m.
+Conventions (SI units): joint order ``[hip_L, knee_L, hip_R, knee_R]``; angles in rad, hip
+flexion (foot forward) and knee flexion positive; gait phase ``φ ∈ [0, 2π)`` with ``φ = 0`` at
+left touchdown, the left leg following the pattern at ``φ`` and the right at ``φ + π``; torques
+in N·m; x forward, y up.
 """
 
 from pmrl._core import (
+    BipedSim,
     MinJerk,
     NominalPattern,
     WalkingController,
@@ -18,6 +19,7 @@ from pmrl._core import (
 )
 
 __all__ = [
+    "BipedSim",
     "MinJerk",
     "NominalPattern",
     "WalkingController",

@@ -18,6 +18,15 @@ pub enum Error {
     /// A numerical computation failed on valid input (for example a singular linear system).
     #[error("numerical failure: {0}")]
     Numerical(String),
+    /// The physics produced a non-finite value (or is stopped after one): the state is left at
+    /// the last finite step. Call `reset` or `set_state` to continue.
+    #[error("simulation diverged at t = {time_s} s: {detail}")]
+    SimulationDiverged {
+        /// Simulated time of the failed step, s.
+        time_s: f64,
+        /// What went wrong.
+        detail: String,
+    },
 }
 
 /// `Result` with [`Error`].

@@ -17,6 +17,7 @@ pub mod modulation;
 pub mod oscillator;
 pub mod pattern;
 pub mod pd;
+pub mod plant;
 pub mod sensors;
 pub mod stance;
 

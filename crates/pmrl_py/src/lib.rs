@@ -8,6 +8,7 @@ mod convert;
 mod errors;
 mod minjerk;
 mod pattern;
+mod plant;
 
 use pyo3::prelude::*;
 
@@ -18,5 +19,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     minjerk::register(m)?;
     pattern::register(m)?;
     controller::register(m)?;
+    plant::register(m)?;
     Ok(())
 }
