@@ -26,7 +26,11 @@ pub(crate) fn to_array(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> Py
         Ok(array) => array,
         Err(_) => {
             let converted = asarray_float64(py)?.call1((obj,)).map_err(|err| {
-                invalid(name, err, "a number or an array-like convertible to float64")
+                invalid(
+                    name,
+                    err,
+                    "a number or an array-like convertible to float64",
+                )
             })?;
             converted.extract::<PyReadonlyArrayDyn<'_, f64>>()?
         }
@@ -48,7 +52,9 @@ fn asarray_float64(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
             let partial = py.import("functools")?.getattr("partial")?;
             let kwargs = pyo3::types::PyDict::new(py);
             kwargs.set_item("dtype", numpy.getattr("float64")?)?;
-            Ok(partial.call((numpy.getattr("asarray")?,), Some(&kwargs))?.unbind())
+            Ok(partial
+                .call((numpy.getattr("asarray")?,), Some(&kwargs))?
+                .unbind())
         })
         .map(|f| f.bind(py))
 }

@@ -1,0 +1,185 @@
+//! The RFWR model: receptive fields stored in flat arrays, and their construction.
+
+use crate::error::{check_finite_vector, Error, Result};
+use crate::grid::grid_points;
+use crate::params::Params;
+
+/// A Receptive Field Weighted Regression model (paper §II-A, eq. 3-8; Schaal & Atkeson 1998).
+///
+/// Receptive field `k` has a centre `c_k`, the distance metric `D` of [`Params::metric`], a local
+/// linear model `W_k` of shape `(n_in + 1) × n_out` acting on `x̃_k = [(x − c_k); 1]` (slopes in
+/// rows `0..n_in`, intercept in row `n_in`), and the matrix `P_k` of eq. 7, the inverse of the
+/// forgetting-weighted input correlation of its local regression.
+///
+/// Fields are stored in flat contiguous arrays (field after field), so that a prediction walks
+/// memory once; nothing on the predict / gradient / update path allocates.
+///
+/// ```
+/// use rfwr::{Metric, RfwrBuilder};
+/// let mut model = RfwrBuilder::new(1, 1, Metric::Diagonal(vec![4.0])).build()?;
+/// let mut before = [0.0];
+/// for _ in 0..50 {
+///     model.update(&[0.3], &[2.0], &mut before)?;
+/// }
+/// let mut y = [0.0];
+/// model.predict(&[0.3], &mut y)?;
+/// assert!((y[0] - 2.0).abs() < 1e-5); // the prior P0 = p0·I pulls towards 0 by ~1/(p0·n)
+/// # Ok::<(), rfwr::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rfwr {
+    pub(crate) params: Params,
+    /// `c_k`, `n_rf × n_in`.
+    pub(crate) centers: Vec<f64>,
+    /// `W_k`, `n_rf × (n_in + 1) × n_out`, each row-major.
+    pub(crate) weights: Vec<f64>,
+    /// `P_k`, `n_rf × (n_in + 1) × (n_in + 1)`, each row-major and exactly symmetric.
+    pub(crate) p_matrices: Vec<f64>,
+    /// Per-field activations of the latest update; not part of the model's state.
+    pub(crate) scratch: Scratch,
+}
+
+/// Reusable per-field buffer. It carries no model state, so every two scratches compare equal
+/// (two models are equal when their fields are).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Scratch(pub(crate) Vec<f64>);
+
+impl PartialEq for Scratch {
+    fn eq(&self, _other: &Self) -> bool {
+        true
+    }
+}
+
+impl Rfwr {
+    /// An empty model (no receptive fields) with validated parameters; see
+    /// [`RfwrBuilder`](crate::RfwrBuilder).
+    pub fn new(params: Params) -> Self {
+        Self {
+            params,
+            centers: Vec::new(),
+            weights: Vec::new(),
+            p_matrices: Vec::new(),
+            scratch: Scratch::default(),
+        }
+    }
+
+    /// The validated parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// Number of inputs.
+    pub fn n_in(&self) -> usize {
+        self.params.n_in()
+    }
+
+    /// Number of outputs.
+    pub fn n_out(&self) -> usize {
+        self.params.n_out()
+    }
+
+    /// Number of receptive fields.
+    pub fn n_rf(&self) -> usize {
+        self.centers.len() / self.n_in()
+    }
+
+    /// All centres, row-major `n_rf × n_in`, in allocation order.
+    pub fn centers(&self) -> &[f64] {
+        &self.centers
+    }
+
+    /// `W_k` of field `k`, row-major `(n_in + 1) × n_out` (slopes, then the intercept row), or
+    /// `None` if there is no field `k`.
+    pub fn field_weights(&self, k: usize) -> Option<&[f64]> {
+        let len = self.weights_len();
+        self.weights.get(k * len..(k + 1) * len)
+    }
+
+    /// `P_k` of field `k`, row-major `(n_in + 1) × (n_in + 1)`, or `None` if there is no field `k`.
+    pub fn field_p(&self, k: usize) -> Option<&[f64]> {
+        let len = self.p_len();
+        self.p_matrices.get(k * len..(k + 1) * len)
+    }
+
+    /// Adds a receptive field at `center` (`n_in` values) with the model's metric, slope 0,
+    /// intercept equal to the current prediction there (0 for the first field) and `P = p0·I`
+    /// — the same field eq. 8 would allocate, so the prediction at `center` is unchanged.
+    /// Returns its index. The paper's Poincaré maps start from one field at the origin.
+    pub fn add_rf(&mut self, center: &[f64]) -> Result<usize> {
+        check_finite_vector("center", center, self.n_in())?;
+        let mut intercept = [0.0; crate::MAX_DIM];
+        let intercept = &mut intercept[..self.n_out()];
+        self.predict_unchecked(center, intercept);
+        self.push_field(center, intercept);
+        Ok(self.n_rf() - 1)
+    }
+
+    /// Adds one field at every point of the grid `numpy.linspace(low[i], high[i], counts[i])`
+    /// over each input `i` (row-major, the last input varying fastest), each like
+    /// [`add_rf`](Self::add_rf) with the intercept predicted by the model as it was before this
+    /// call. The paper's value function and policy start from
+    /// `add_grid(&[-0.2, -1.0], &[0.2, 1.0], &[20, 20])` (d in m, ḋ in m/s).
+    /// On error nothing is added.
+    pub fn add_grid(&mut self, low: &[f64], high: &[f64], counts: &[usize]) -> Result<()> {
+        let n_in = self.n_in();
+        let points = grid_points(n_in, low, high, counts)?;
+        let n_out = self.n_out();
+        let mut intercepts = vec![0.0; points.len() / n_in * n_out];
+        for (point, intercept) in points
+            .chunks_exact(n_in)
+            .zip(intercepts.chunks_exact_mut(n_out))
+        {
+            self.predict_unchecked(point, intercept);
+        }
+        let n_new = points.len() / n_in;
+        self.centers.reserve(points.len());
+        self.weights.reserve(n_new * self.weights_len());
+        self.p_matrices.reserve(n_new * self.p_len());
+        for (point, intercept) in points
+            .chunks_exact(n_in)
+            .zip(intercepts.chunks_exact(n_out))
+        {
+            self.push_field(point, intercept);
+        }
+        Ok(())
+    }
+
+    /// Appends a field (no validation: callers have checked `center` and `intercept`).
+    pub(crate) fn push_field(&mut self, center: &[f64], intercept: &[f64]) {
+        let n_aug = self.n_in() + 1;
+        self.centers.extend_from_slice(center);
+        let slopes = (n_aug - 1) * self.n_out();
+        self.weights.extend(std::iter::repeat_n(0.0, slopes));
+        self.weights.extend_from_slice(intercept);
+        let p0 = self.params.p0();
+        self.p_matrices
+            .extend((0..n_aug * n_aug).map(|i| if i % (n_aug + 1) == 0 { p0 } else { 0.0 }));
+    }
+
+    /// Entries of one `W_k`.
+    pub(crate) fn weights_len(&self) -> usize {
+        (self.n_in() + 1) * self.n_out()
+    }
+
+    /// Entries of one `P_k`.
+    pub(crate) fn p_len(&self) -> usize {
+        (self.n_in() + 1) * (self.n_in() + 1)
+    }
+
+    /// Checks that an input point has `n_in` finite values.
+    pub(crate) fn check_input(&self, name: &str, x: &[f64]) -> Result<()> {
+        check_finite_vector(name, x, self.n_in())
+    }
+
+    /// Checks that an output buffer has `len` entries.
+    pub(crate) fn check_output(name: &str, out: &[f64], len: usize) -> Result<()> {
+        if out.len() != len {
+            return Err(Error::invalid(
+                name,
+                format!("a buffer of {} values", out.len()),
+                &format!("{len} values"),
+            ));
+        }
+        Ok(())
+    }
+}

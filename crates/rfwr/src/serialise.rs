@@ -1,0 +1,227 @@
+//! Versioned binary serialisation of a model: bytes and atomically written files.
+//!
+//! Layout: the 8-byte magic `PMRLRFWR`, the format version as a little-endian `u32`, then the
+//! parameters and the field arrays encoded with `postcard` (every `f64` as its 8 IEEE-754 bytes,
+//! so a round trip is bit-identical). Reading checks the magic, the version, the array lengths,
+//! finiteness and the parameters, so that an old or corrupt file fails with a clear error.
+
+use std::io::Write;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::model::{Rfwr, Scratch};
+use crate::params::Params;
+
+/// First bytes of every serialised model.
+pub const MAGIC: &[u8; 8] = b"PMRLRFWR";
+
+/// Version of the layout this build writes and reads. Bump it whenever [`StoredModel`] changes.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Everything that makes up a model's state, in the order it is stored.
+#[derive(Serialize, Deserialize)]
+struct StoredModel {
+    params: Params,
+    centers: Vec<f64>,
+    weights: Vec<f64>,
+    p_matrices: Vec<f64>,
+}
+
+impl Rfwr {
+    /// The model as bytes (see the module documentation for the layout). Encoding plain numbers
+    /// does not fail in practice; an encoder error is still reported rather than hidden.
+    pub fn to_bytes(&self) -> Result<Vec<u8>> {
+        let stored = StoredModel {
+            params: self.params.clone(),
+            centers: self.centers.clone(),
+            weights: self.weights.clone(),
+            p_matrices: self.p_matrices.clone(),
+        };
+        let mut bytes = Vec::with_capacity(12 + 8 * (self.centers.len() + self.p_matrices.len()));
+        bytes.extend_from_slice(MAGIC);
+        bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        postcard::to_extend(&stored, bytes)
+            .map_err(|err| Error::format(format!("cannot encode the model: {err}")))
+    }
+
+    /// Reads a model written by [`to_bytes`](Self::to_bytes). Fails with
+    /// [`Error::UnsupportedVersion`] for another format version and [`Error::Format`] for
+    /// anything that is not a complete, consistent model.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
+        let payload = bytes
+            .strip_prefix(MAGIC.as_slice())
+            .ok_or_else(|| Error::format("the bytes do not start with the RFWR magic"))?;
+        let (version, payload) = payload
+            .split_first_chunk::<4>()
+            .ok_or_else(|| Error::format("the format version is missing"))?;
+        let version = u32::from_le_bytes(*version);
+        if version != FORMAT_VERSION {
+            return Err(Error::UnsupportedVersion {
+                found: version,
+                supported: FORMAT_VERSION,
+            });
+        }
+        let (stored, rest): (StoredModel, _) = postcard::take_from_bytes(payload)
+            .map_err(|err| Error::format(format!("cannot decode the model: {err}")))?;
+        if !rest.is_empty() {
+            return Err(Error::format(format!(
+                "{} unexpected bytes after the model",
+                rest.len()
+            )));
+        }
+        Self::from_stored(stored)
+    }
+
+    fn from_stored(stored: StoredModel) -> Result<Self> {
+        let params = stored.params.revalidated()?;
+        let model = Rfwr {
+            params,
+            centers: stored.centers,
+            weights: stored.weights,
+            p_matrices: stored.p_matrices,
+            scratch: Scratch::default(),
+        };
+        let n_rf = model.centers.len() / model.n_in();
+        let consistent = model.centers.len() == n_rf * model.n_in()
+            && model.weights.len() == n_rf * model.weights_len()
+            && model.p_matrices.len() == n_rf * model.p_len();
+        if !consistent {
+            return Err(Error::format("the field arrays have inconsistent lengths"));
+        }
+        let all_finite = [&model.centers, &model.weights, &model.p_matrices]
+            .iter()
+            .all(|values| values.iter().all(|v| v.is_finite()));
+        if !all_finite {
+            return Err(Error::format("the field arrays contain NaN or inf"));
+        }
+        Ok(model)
+    }
+
+    /// Writes [`to_bytes`](Self::to_bytes) to `path` atomically: into a temporary file in the
+    /// same directory, flushed to disk, then renamed over `path`, so that a crash leaves either
+    /// the old file or the new one, never a torn one.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
+        let path = path.as_ref();
+        let io_error = |action, source| Error::Io {
+            action,
+            path: path.to_path_buf(),
+            source,
+        };
+        let file_name = path.file_name().ok_or_else(|| {
+            io_error(
+                "write",
+                std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path"),
+            )
+        })?;
+        let mut temp_name = std::ffi::OsString::from(".");
+        temp_name.push(file_name);
+        temp_name.push(format!(".{}.tmp", std::process::id()));
+        let temp_path = path.with_file_name(temp_name);
+        let bytes = self.to_bytes()?;
+        let write = || -> std::io::Result<()> {
+            let mut file = std::fs::File::create(&temp_path)?;
+            file.write_all(&bytes)?;
+            file.sync_all()?;
+            std::fs::rename(&temp_path, path)
+        };
+        write().map_err(|source| {
+            // Best effort: the temporary file is useless once the write failed.
+            let _ = std::fs::remove_file(&temp_path);
+            io_error("write", source)
+        })
+    }
+
+    /// Reads a model file written by [`save`](Self::save).
+    pub fn load(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|source| Error::Io {
+            action: "read",
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_bytes(&bytes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Metric, RfwrBuilder};
+
+    fn trained() -> Rfwr {
+        let mut model = RfwrBuilder::new(2, 2, Metric::Full(vec![30.0, 4.0, 4.0, 20.0]))
+            .forgetting(0.99)
+            .build()
+            .unwrap();
+        let mut before = [0.0; 2];
+        for i in 0..200 {
+            let t = f64::from(i) * 0.37;
+            let x = [t.sin(), (1.3 * t).cos()];
+            model
+                .update(&x, &[x[0] * x[1], x[0] - x[1]], &mut before)
+                .unwrap();
+        }
+        model
+    }
+
+    #[test]
+    fn bytes_round_trip_is_bit_identical() {
+        let model = trained();
+        let bytes = model.to_bytes().unwrap();
+        let loaded = Rfwr::from_bytes(&bytes).unwrap();
+        assert_eq!(loaded, model);
+        assert_eq!(loaded.to_bytes().unwrap(), bytes);
+    }
+
+    #[test]
+    fn other_version_fails_with_a_clear_message() {
+        let mut bytes = trained().to_bytes().unwrap();
+        bytes[8..12].copy_from_slice(&7_u32.to_le_bytes());
+        let err = Rfwr::from_bytes(&bytes).unwrap_err();
+        assert!(matches!(
+            err,
+            Error::UnsupportedVersion {
+                found: 7,
+                supported: FORMAT_VERSION
+            }
+        ));
+        assert!(err
+            .to_string()
+            .contains("format version 7 is not supported"));
+    }
+
+    #[test]
+    fn garbage_truncation_and_trailing_bytes_are_format_errors() {
+        let bytes = trained().to_bytes().unwrap();
+        let cases: [&[u8]; 4] = [
+            b"hello world, not a model",
+            &bytes[..6],
+            &bytes[..bytes.len() - 3],
+            &[bytes.as_slice(), &[0]].concat(),
+        ];
+        for case in cases {
+            assert!(matches!(Rfwr::from_bytes(case), Err(Error::Format { .. })));
+        }
+    }
+
+    #[test]
+    fn save_and_load_round_trip_through_a_file() {
+        let dir = std::env::temp_dir().join(format!("rfwr-serialise-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("model.rfwr");
+        let model = trained();
+        model.save(&path).unwrap();
+        model.save(&path).unwrap();
+        assert_eq!(Rfwr::load(&path).unwrap(), model);
+        let leftovers: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+        assert_eq!(
+            leftovers.len(),
+            1,
+            "the temporary file must be renamed away"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(matches!(Rfwr::load(&path), Err(Error::Io { .. })));
+    }
+}

@@ -1,0 +1,136 @@
+//! Learning: allocation (eq. 8) and the recursive least-squares update of every field (eq. 6-7),
+//! with a guard against covariance wind-up.
+//!
+//! # Covariance wind-up and how it is bounded
+//!
+//! Eq. 7 divides `P_k` by λ on every update. In real arithmetic
+//! `P_k⁻¹ ← λ P_k⁻¹ + a_k x̃ x̃ᵀ`: the information of a field decays by λ per update and grows
+//! only by what the sample excites. A field that is barely activated (`a_k ≈ 0`), or is always
+//! hit at the same `x̃` (directions orthogonal to `x̃` are never excited), therefore has
+//! `P_k ∝ λ⁻ⁿ` in those directions: after 10⁶ updates with λ = 0.999 that is `e¹⁰⁰⁰`, which
+//! overflows, and long before that a single later sample in such a direction moves `W_k`
+//! arbitrarily far.
+//!
+//! The guard: each update first forms the eq. 7 step with λ. If that step would make
+//! `trace(P_k)` exceed `p0·(n_in + 1)` — the trace of a freshly allocated field's `P = p0·I` —
+//! the step is taken with λ = 1 instead (the same recursive least-squares step without
+//! forgetting; eq. 6 then uses that `P_k`). A step with λ = 1 never increases `P_k` (in the
+//! positive semi-definite order), so `trace(P_k) ≤ p0·(n_in + 1)` holds for ever and every entry
+//! of `P_k` stays bounded by it: the model stays finite whatever the input stream.
+//!
+//! Why this leaves the recursive least-squares result unchanged under normal excitation: the
+//! guard only acts when the forgetting-weighted information of a field falls below that of a
+//! field that has seen no data at all (`P0⁻¹ = I/p0`, the prior). A field that keeps receiving
+//! samples that span its `n_in + 1` regression directions has `P_k` far below `p0·I` (with the
+//! default `p0 = 1e4`, by orders of magnitude after a handful of samples), so every step is the
+//! eq. 7 step with λ and `W_k` is exactly the exponentially weighted least-squares solution
+//! with prior `P0` — the tests check this equality. With λ = 1 the guard never acts at all.
+//! Where it does act, it merely stops forgetting what the field has not been shown, which is
+//! what makes it a wind-up guard and not a change of the estimator.
+
+use crate::error::Result;
+use crate::model::Rfwr;
+use crate::params::MAX_DIM;
+
+impl Rfwr {
+    /// Learns one sample: target `y` (`n_out` values) at input `x` (`n_in` values). Writes the
+    /// prediction `ĝ(x)` *before* the update into `prediction_before` (`n_out` values).
+    ///
+    /// If the model has no field or `max_k a_k(x) < a_min` (eq. 8), a field is first allocated
+    /// at `c = x` with the model's metric, slope 0, intercept `ĝ(x)` and `P = p0·I`. Then every
+    /// field with `a_k(x) > update_cutoff` is updated: with the error `e_k = y − W_kᵀ x̃_k` of
+    /// the old `W_k`, `P_k` by eq. 7 (subject to the wind-up guard described in this module)
+    /// and `W_k ← W_k + a_k P_k x̃_k e_kᵀ` (eq. 6, new `P_k`).
+    ///
+    /// On error (wrong length, NaN or inf) the model is unchanged.
+    pub fn update(&mut self, x: &[f64], y: &[f64], prediction_before: &mut [f64]) -> Result<()> {
+        self.check_input("x", x)?;
+        crate::error::check_finite_vector("y", y, self.n_out())?;
+        Self::check_output("prediction_before", prediction_before, self.n_out())?;
+        prediction_before.fill(0.0);
+
+        let nearest = self.nearest(x);
+        let mut activations = std::mem::take(&mut self.scratch.0);
+        activations.clear();
+        let max_activation = match nearest {
+            Some((_, q_min)) => {
+                let scale = (-0.5 * q_min).exp();
+                self.weighted_sum(x, q_min, prediction_before, |_, w| {
+                    activations.push(w * scale);
+                });
+                scale
+            }
+            None => 0.0,
+        };
+        if nearest.is_none() || max_activation < self.params.a_min() {
+            self.push_field(x, prediction_before);
+            activations.push(1.0);
+        }
+
+        let cutoff = self.params.update_cutoff();
+        for (k, a) in activations.iter().enumerate() {
+            if *a > cutoff {
+                self.update_field(k, x, y, *a);
+            }
+        }
+        self.scratch.0 = activations;
+        Ok(())
+    }
+
+    /// Eq. 6-7 for field `k` at activation `a > 0`, with the wind-up guard.
+    fn update_field(&mut self, k: usize, x: &[f64], y: &[f64], a: f64) {
+        let (n_in, n_out) = (self.n_in(), self.n_out());
+        let n_aug = n_in + 1;
+        let mut x_aug = [0.0; MAX_DIM + 1];
+        let mut error = [0.0; MAX_DIM];
+        let x_aug = &mut x_aug[..n_aug];
+        let error = &mut error[..n_out];
+        {
+            let mut h = [0.0; MAX_DIM];
+            self.local_output(k, x, &mut x_aug[..n_in], &mut h[..n_out]);
+            x_aug[n_in] = 1.0;
+            for ((e, yo), ho) in error.iter_mut().zip(y).zip(&h[..n_out]) {
+                *e = yo - ho;
+            }
+        }
+
+        let p_len = self.p_len();
+        let p = &mut self.p_matrices[k * p_len..(k + 1) * p_len];
+        let mut p_x = [0.0; MAX_DIM + 1];
+        let p_x = &mut p_x[..n_aug];
+        for (i, p_x_i) in p_x.iter_mut().enumerate() {
+            *p_x_i = p[i * n_aug..(i + 1) * n_aug]
+                .iter()
+                .zip(x_aug.iter())
+                .map(|(pij, xj)| pij * xj)
+                .sum();
+        }
+        let x_p_x: f64 = x_aug.iter().zip(p_x.iter()).map(|(xi, v)| xi * v).sum();
+
+        let mut forgetting = self.params.forgetting();
+        let mut denominator = forgetting / a + x_p_x;
+        let trace_after: f64 = (0..n_aug)
+            .map(|i| (p[i * n_aug + i] - p_x[i] * p_x[i] / denominator) / forgetting)
+            .sum();
+        if trace_after > self.params.p0() * n_aug as f64 {
+            forgetting = 1.0;
+            denominator = 1.0 / a + x_p_x;
+        }
+        for i in 0..n_aug {
+            for j in 0..n_aug {
+                let pij = &mut p[i * n_aug + j];
+                *pij = (*pij - p_x[i] * p_x[j] / denominator) / forgetting;
+            }
+        }
+
+        // a·P_new·x̃ = P_old·x̃ / (λ/a + x̃ᵀ P_old x̃): the gain of eq. 6 with the new P.
+        let w_len = self.weights_len();
+        let weights = &mut self.weights[k * w_len..(k + 1) * w_len];
+        for i in 0..n_aug {
+            let gain = p_x[i] / denominator;
+            for o in 0..n_out {
+                weights[i * n_out + o] += gain * error[o];
+            }
+        }
+    }
+}
