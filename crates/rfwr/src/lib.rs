@@ -22,6 +22,7 @@
 //! ```
 
 mod error;
+mod fast_exp;
 mod grid;
 mod metric;
 mod model;
@@ -29,6 +30,7 @@ mod params;
 mod predict;
 mod serialise;
 mod update;
+mod workspace;
 
 pub use error::{Error, Result};
 pub use grid::{linspace, MAX_GRID_FIELDS};

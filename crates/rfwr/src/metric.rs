@@ -116,46 +116,6 @@ impl DistanceMetric {
     pub fn is_diagonal(&self) -> bool {
         self.diagonal
     }
-
-    /// `dᵀ D d` (the squared Mahalanobis distance) for `d` of length `n`.
-    #[inline]
-    pub(crate) fn quadratic_form(&self, d: &[f64]) -> f64 {
-        if self.diagonal {
-            self.diagonal_entries()
-                .zip(d)
-                .map(|(m, di)| m * di * di)
-                .sum()
-        } else {
-            self.matrix
-                .chunks_exact(self.dim)
-                .zip(d)
-                .map(|(row, di)| di * dot(row, d))
-                .sum()
-        }
-    }
-
-    /// Writes `D d` into `out[..n]`.
-    #[inline]
-    pub(crate) fn apply(&self, d: &[f64], out: &mut [f64]) {
-        if self.diagonal {
-            for ((o, m), di) in out.iter_mut().zip(self.diagonal_entries()).zip(d) {
-                *o = m * di;
-            }
-        } else {
-            for (o, row) in out.iter_mut().zip(self.matrix.chunks_exact(self.dim)) {
-                *o = dot(row, d);
-            }
-        }
-    }
-
-    fn diagonal_entries(&self) -> impl Iterator<Item = &f64> {
-        self.matrix.iter().step_by(self.dim + 1)
-    }
-}
-
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 #[cfg(test)]
@@ -163,28 +123,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn diagonal_and_equal_full_matrix_give_identical_products() {
+    fn diagonal_given_as_full_matrix_is_recognised_and_full_is_symmetrised() {
         let diag = DistanceMetric::new(&Metric::Diagonal(vec![2500.0, 90.0]), 2).unwrap();
         let full = DistanceMetric::new(&Metric::Full(vec![2500.0, 0.0, 0.0, 90.0]), 2).unwrap();
+        assert_eq!(diag, full);
         assert!(full.is_diagonal());
-        let d = [0.013, -0.41];
-        assert_eq!(diag.quadratic_form(&d), full.quadratic_form(&d));
-        assert_eq!(
-            diag.quadratic_form(&d),
-            2500.0 * 0.013 * 0.013 + 90.0 * 0.41 * 0.41
-        );
-    }
-
-    #[test]
-    fn full_metric_products_match_the_definition() {
-        let metric = DistanceMetric::new(&Metric::Full(vec![4.0, 1.0, 1.0, 3.0]), 2).unwrap();
-        assert!(!metric.is_diagonal());
-        let d = [0.5, -2.0];
-        let expected = 4.0 * 0.25 + 2.0 * 1.0 * 0.5 * -2.0 + 3.0 * 4.0;
-        assert!((metric.quadratic_form(&d) - expected).abs() < 1e-12);
-        let mut out = [0.0; 2];
-        metric.apply(&d, &mut out);
-        assert_eq!(out, [4.0 * 0.5 - 2.0, 0.5 - 6.0]);
+        let nearly =
+            DistanceMetric::new(&Metric::Full(vec![4.0, 1.0, 1.0 + 1e-12, 3.0]), 2).unwrap();
+        assert!(!nearly.is_diagonal());
+        assert_eq!(nearly.matrix()[1], nearly.matrix()[2]);
     }
 
     #[test]

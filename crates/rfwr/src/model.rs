@@ -1,4 +1,4 @@
-//! The RFWR model: receptive fields stored in flat arrays, and their construction.
+//! The RFWR model: receptive fields stored by column, and their construction.
 
 use crate::error::{check_finite_vector, Error, Result};
 use crate::grid::grid_points;
@@ -11,8 +11,9 @@ use crate::params::Params;
 /// rows `0..n_in`, intercept in row `n_in`), and the matrix `P_k` of eq. 7, the inverse of the
 /// forgetting-weighted input correlation of its local regression.
 ///
-/// Fields are stored in flat contiguous arrays (field after field), so that a prediction walks
-/// memory once; nothing on the predict / gradient / update path allocates.
+/// Fields are stored by column (one contiguous array per centre coordinate and per entry of
+/// `W`), so that every per-field step of a prediction is one vectorised loop over all fields;
+/// nothing on the predict / gradient / update path allocates (a per-thread workspace is reused).
 ///
 /// ```
 /// use rfwr::{Metric, RfwrBuilder};
@@ -29,25 +30,12 @@ use crate::params::Params;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rfwr {
     pub(crate) params: Params,
-    /// `c_k`, `n_rf × n_in`.
-    pub(crate) centers: Vec<f64>,
-    /// `W_k`, `n_rf × (n_in + 1) × n_out`, each row-major.
-    pub(crate) weights: Vec<f64>,
+    /// `c_k` by input: `center_columns[i][k]` is coordinate `i` of field `k`'s centre.
+    pub(crate) center_columns: Vec<Vec<f64>>,
+    /// `W_k` by entry: `weight_columns[i * n_out + o][k]` is `W_k[i, o]`.
+    pub(crate) weight_columns: Vec<Vec<f64>>,
     /// `P_k`, `n_rf × (n_in + 1) × (n_in + 1)`, each row-major and exactly symmetric.
     pub(crate) p_matrices: Vec<f64>,
-    /// Per-field activations of the latest update; not part of the model's state.
-    pub(crate) scratch: Scratch,
-}
-
-/// Reusable per-field buffer. It carries no model state, so every two scratches compare equal
-/// (two models are equal when their fields are).
-#[derive(Debug, Clone, Default)]
-pub(crate) struct Scratch(pub(crate) Vec<f64>);
-
-impl PartialEq for Scratch {
-    fn eq(&self, _other: &Self) -> bool {
-        true
-    }
 }
 
 impl Rfwr {
@@ -55,11 +43,10 @@ impl Rfwr {
     /// [`RfwrBuilder`](crate::RfwrBuilder).
     pub fn new(params: Params) -> Self {
         Self {
-            params,
-            centers: Vec::new(),
-            weights: Vec::new(),
+            center_columns: vec![Vec::new(); params.n_in()],
+            weight_columns: vec![Vec::new(); (params.n_in() + 1) * params.n_out()],
             p_matrices: Vec::new(),
-            scratch: Scratch::default(),
+            params,
         }
     }
 
@@ -80,19 +67,23 @@ impl Rfwr {
 
     /// Number of receptive fields.
     pub fn n_rf(&self) -> usize {
-        self.centers.len() / self.n_in()
+        self.center_columns[0].len()
     }
 
     /// All centres, row-major `n_rf × n_in`, in allocation order.
-    pub fn centers(&self) -> &[f64] {
-        &self.centers
+    pub fn centers(&self) -> Vec<f64> {
+        (0..self.n_rf())
+            .flat_map(|k| self.center_columns.iter().map(move |column| column[k]))
+            .collect()
     }
 
     /// `W_k` of field `k`, row-major `(n_in + 1) × n_out` (slopes, then the intercept row), or
     /// `None` if there is no field `k`.
-    pub fn field_weights(&self, k: usize) -> Option<&[f64]> {
-        let len = self.weights_len();
-        self.weights.get(k * len..(k + 1) * len)
+    pub fn field_weights(&self, k: usize) -> Option<Vec<f64>> {
+        self.weight_columns
+            .iter()
+            .map(|column| column.get(k).copied())
+            .collect()
     }
 
     /// `P_k` of field `k`, row-major `(n_in + 1) × (n_in + 1)`, or `None` if there is no field `k`.
@@ -121,19 +112,23 @@ impl Rfwr {
     /// `add_grid(&[-0.2, -1.0], &[0.2, 1.0], &[20, 20])` (d in m, ḋ in m/s).
     /// On error nothing is added.
     pub fn add_grid(&mut self, low: &[f64], high: &[f64], counts: &[usize]) -> Result<()> {
-        let n_in = self.n_in();
+        let (n_in, n_out) = (self.n_in(), self.n_out());
         let points = grid_points(n_in, low, high, counts)?;
-        let n_out = self.n_out();
-        let mut intercepts = vec![0.0; points.len() / n_in * n_out];
+        let n_new = points.len() / n_in;
+        let mut intercepts = vec![0.0; n_new * n_out];
         for (point, intercept) in points
             .chunks_exact(n_in)
             .zip(intercepts.chunks_exact_mut(n_out))
         {
             self.predict_unchecked(point, intercept);
         }
-        let n_new = points.len() / n_in;
-        self.centers.reserve(points.len());
-        self.weights.reserve(n_new * self.weights_len());
+        for column in self
+            .center_columns
+            .iter_mut()
+            .chain(&mut self.weight_columns)
+        {
+            column.reserve(n_new);
+        }
         self.p_matrices.reserve(n_new * self.p_len());
         for (point, intercept) in points
             .chunks_exact(n_in)
@@ -146,19 +141,16 @@ impl Rfwr {
 
     /// Appends a field (no validation: callers have checked `center` and `intercept`).
     pub(crate) fn push_field(&mut self, center: &[f64], intercept: &[f64]) {
-        let n_aug = self.n_in() + 1;
-        self.centers.extend_from_slice(center);
-        let slopes = (n_aug - 1) * self.n_out();
-        self.weights.extend(std::iter::repeat_n(0.0, slopes));
-        self.weights.extend_from_slice(intercept);
-        let p0 = self.params.p0();
+        for (column, c) in self.center_columns.iter_mut().zip(center) {
+            column.push(*c);
+        }
+        let slopes = self.n_in() * self.n_out();
+        for (index, column) in self.weight_columns.iter_mut().enumerate() {
+            column.push(index.checked_sub(slopes).map_or(0.0, |o| intercept[o]));
+        }
+        let (n_aug, p0) = (self.n_in() + 1, self.params.p0());
         self.p_matrices
             .extend((0..n_aug * n_aug).map(|i| if i % (n_aug + 1) == 0 { p0 } else { 0.0 }));
-    }
-
-    /// Entries of one `W_k`.
-    pub(crate) fn weights_len(&self) -> usize {
-        (self.n_in() + 1) * self.n_out()
     }
 
     /// Entries of one `P_k`.

@@ -11,7 +11,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::model::{Rfwr, Scratch};
+use crate::model::Rfwr;
 use crate::params::Params;
 
 /// First bytes of every serialised model.
@@ -20,7 +20,9 @@ pub const MAGIC: &[u8; 8] = b"PMRLRFWR";
 /// Version of the layout this build writes and reads. Bump it whenever [`StoredModel`] changes.
 pub const FORMAT_VERSION: u32 = 1;
 
-/// Everything that makes up a model's state, in the order it is stored.
+/// Everything that makes up a model's state, in the order it is stored. Arrays are field after
+/// field (independent of the in-memory column layout): centres `n_rf × n_in`, `W_k` row-major
+/// `n_rf × (n_in + 1) × n_out`, `P_k` row-major `n_rf × (n_in + 1)²`.
 #[derive(Serialize, Deserialize)]
 struct StoredModel {
     params: Params,
@@ -29,17 +31,33 @@ struct StoredModel {
     p_matrices: Vec<f64>,
 }
 
+/// Columns (`columns[j][k]`) to rows (`[k * columns.len() + j]`).
+fn columns_to_rows(columns: &[Vec<f64>]) -> Vec<f64> {
+    let n = columns.first().map_or(0, Vec::len);
+    (0..n)
+        .flat_map(|k| columns.iter().map(move |column| column[k]))
+        .collect()
+}
+
+/// Rows of `width` values to `width` columns.
+fn rows_to_columns(rows: &[f64], width: usize) -> Vec<Vec<f64>> {
+    (0..width)
+        .map(|j| rows.iter().skip(j).step_by(width).copied().collect())
+        .collect()
+}
+
 impl Rfwr {
     /// The model as bytes (see the module documentation for the layout). Encoding plain numbers
     /// does not fail in practice; an encoder error is still reported rather than hidden.
     pub fn to_bytes(&self) -> Result<Vec<u8>> {
         let stored = StoredModel {
             params: self.params.clone(),
-            centers: self.centers.clone(),
-            weights: self.weights.clone(),
+            centers: columns_to_rows(&self.center_columns),
+            weights: columns_to_rows(&self.weight_columns),
             p_matrices: self.p_matrices.clone(),
         };
-        let mut bytes = Vec::with_capacity(12 + 8 * (self.centers.len() + self.p_matrices.len()));
+        let values = stored.centers.len() + stored.weights.len() + stored.p_matrices.len();
+        let mut bytes = Vec::with_capacity(16 + 8 * values + std::mem::size_of::<Params>());
         bytes.extend_from_slice(MAGIC);
         bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
         postcard::to_extend(&stored, bytes)
@@ -76,27 +94,26 @@ impl Rfwr {
 
     fn from_stored(stored: StoredModel) -> Result<Self> {
         let params = stored.params.revalidated()?;
-        let model = Rfwr {
-            params,
-            centers: stored.centers,
-            weights: stored.weights,
-            p_matrices: stored.p_matrices,
-            scratch: Scratch::default(),
-        };
-        let n_rf = model.centers.len() / model.n_in();
-        let consistent = model.centers.len() == n_rf * model.n_in()
-            && model.weights.len() == n_rf * model.weights_len()
-            && model.p_matrices.len() == n_rf * model.p_len();
+        let (n_in, n_out) = (params.n_in(), params.n_out());
+        let n_rf = stored.centers.len() / n_in;
+        let consistent = stored.centers.len() == n_rf * n_in
+            && stored.weights.len() == n_rf * (n_in + 1) * n_out
+            && stored.p_matrices.len() == n_rf * (n_in + 1) * (n_in + 1);
         if !consistent {
             return Err(Error::format("the field arrays have inconsistent lengths"));
         }
-        let all_finite = [&model.centers, &model.weights, &model.p_matrices]
+        let all_finite = [&stored.centers, &stored.weights, &stored.p_matrices]
             .iter()
             .all(|values| values.iter().all(|v| v.is_finite()));
         if !all_finite {
             return Err(Error::format("the field arrays contain NaN or inf"));
         }
-        Ok(model)
+        Ok(Rfwr {
+            center_columns: rows_to_columns(&stored.centers, n_in),
+            weight_columns: rows_to_columns(&stored.weights, (n_in + 1) * n_out),
+            p_matrices: stored.p_matrices,
+            params,
+        })
     }
 
     /// Writes [`to_bytes`](Self::to_bytes) to `path` atomically: into a temporary file in the

@@ -31,6 +31,7 @@
 use crate::error::Result;
 use crate::model::Rfwr;
 use crate::params::MAX_DIM;
+use crate::workspace::{lane_dot, lane_sum, with_buffer, Pass};
 
 impl Rfwr {
     /// Learns one sample: target `y` (`n_out` values) at input `x` (`n_in` values). Writes the
@@ -47,33 +48,37 @@ impl Rfwr {
         self.check_input("x", x)?;
         crate::error::check_finite_vector("y", y, self.n_out())?;
         Self::check_output("prediction_before", prediction_before, self.n_out())?;
-        prediction_before.fill(0.0);
-
-        let nearest = self.nearest(x);
-        let mut activations = std::mem::take(&mut self.scratch.0);
-        activations.clear();
-        let max_activation = match nearest {
-            Some((_, q_min)) => {
-                let scale = (-0.5 * q_min).exp();
-                self.weighted_sum(x, q_min, prediction_before, |_, w| {
-                    activations.push(w * scale);
-                });
-                scale
+        let (n_in, n_out, n) = (self.n_in(), self.n_out(), self.n_rf());
+        with_buffer(Pass::len(n_in, n_out, n), |buffer| {
+            let mut pass = Pass::new(buffer, n_in, n);
+            prediction_before.fill(0.0);
+            let max_activation = match self.fill(x, &mut pass) {
+                Some((_, q_min)) => {
+                    let sum_w = lane_sum(pass.w);
+                    for (out, h_o) in prediction_before.iter_mut().zip(pass.h.chunks_exact(n)) {
+                        *out = lane_dot(pass.w, h_o) / sum_w;
+                    }
+                    // a_k = w_k · max_j a_j, with max_j a_j = exp(−½ q_min).
+                    let max_activation = (-0.5 * q_min).exp();
+                    for w in pass.w.iter_mut() {
+                        *w *= max_activation;
+                    }
+                    max_activation
+                }
+                None => 0.0,
+            };
+            let cutoff = self.params.update_cutoff();
+            for (k, a) in pass.w.iter().enumerate() {
+                if *a > cutoff {
+                    self.update_field(k, x, y, *a);
+                }
             }
-            None => 0.0,
-        };
-        if nearest.is_none() || max_activation < self.params.a_min() {
-            self.push_field(x, prediction_before);
-            activations.push(1.0);
-        }
-
-        let cutoff = self.params.update_cutoff();
-        for (k, a) in activations.iter().enumerate() {
-            if *a > cutoff {
-                self.update_field(k, x, y, *a);
+            if n == 0 || max_activation < self.params.a_min() {
+                // The new field sits at x: a = 1 and its error is y − ĝ(x).
+                self.push_field(x, prediction_before);
+                self.update_field(n, x, y, 1.0);
             }
-        }
-        self.scratch.0 = activations;
+        });
         Ok(())
     }
 
@@ -85,13 +90,17 @@ impl Rfwr {
         let mut error = [0.0; MAX_DIM];
         let x_aug = &mut x_aug[..n_aug];
         let error = &mut error[..n_out];
-        {
-            let mut h = [0.0; MAX_DIM];
-            self.local_output(k, x, &mut x_aug[..n_in], &mut h[..n_out]);
-            x_aug[n_in] = 1.0;
-            for ((e, yo), ho) in error.iter_mut().zip(y).zip(&h[..n_out]) {
-                *e = yo - ho;
-            }
+        for ((x_aug_i, x_i), center_i) in x_aug.iter_mut().zip(x).zip(&self.center_columns) {
+            *x_aug_i = x_i - center_i[k];
+        }
+        x_aug[n_in] = 1.0;
+        for (o, (e, y_o)) in error.iter_mut().zip(y).enumerate() {
+            let h: f64 = x_aug
+                .iter()
+                .enumerate()
+                .map(|(i, x_aug_i)| self.weight_columns[i * n_out + o][k] * x_aug_i)
+                .sum();
+            *e = y_o - h;
         }
 
         let p_len = self.p_len();
@@ -124,12 +133,10 @@ impl Rfwr {
         }
 
         // a·P_new·x̃ = P_old·x̃ / (λ/a + x̃ᵀ P_old x̃): the gain of eq. 6 with the new P.
-        let w_len = self.weights_len();
-        let weights = &mut self.weights[k * w_len..(k + 1) * w_len];
-        for i in 0..n_aug {
-            let gain = p_x[i] / denominator;
-            for o in 0..n_out {
-                weights[i * n_out + o] += gain * error[o];
+        for (i, p_x_i) in p_x.iter().enumerate() {
+            let gain = p_x_i / denominator;
+            for (o, e) in error.iter().enumerate() {
+                self.weight_columns[i * n_out + o][k] += gain * e;
             }
         }
     }

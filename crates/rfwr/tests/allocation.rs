@@ -55,7 +55,7 @@ fn field_count_and_centres_follow_eq_8_on_a_revisiting_stream() {
     }
     let expected = reference_centers(&stream, &metric, a_min);
     assert_eq!(model.n_rf(), expected.len());
-    assert_eq!(model.centers(), expected.concat().as_slice());
+    assert_eq!(model.centers(), expected.concat());
     // The return to the first region allocated nothing new.
     assert_eq!(counts[399], counts[599]);
     assert!(counts[199] < counts[399]);
