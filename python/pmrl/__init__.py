@@ -4,6 +4,6 @@ The public API is re-exported here; the native parts live in :mod:`pmrl._core`, 
 never need to import directly.
 """
 
-from pmrl._core import __version__
+from pmrl._core import RFWR, __version__
 
-__all__ = ["__version__"]
+__all__ = ["RFWR", "__version__"]

@@ -11,7 +11,6 @@ use pyo3::sync::PyOnceLock;
 use crate::errors::invalid;
 
 /// A dense float64 array copied out of Python, row-major.
-#[allow(dead_code)] // fields are read by the bindings that land with each core crate
 pub(crate) struct Array {
     /// The values, row-major.
     pub data: Vec<f64>,

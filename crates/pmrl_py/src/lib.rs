@@ -5,6 +5,7 @@
 
 mod convert;
 mod errors;
+mod rfwr;
 
 use pyo3::prelude::*;
 
@@ -12,5 +13,6 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    rfwr::register(m)?;
     Ok(())
 }

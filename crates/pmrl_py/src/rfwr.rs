@@ -1,0 +1,383 @@
+//! Python class `pmrl.RFWR`: type conversion around [`::rfwr::Rfwr`], nothing else.
+
+use std::path::PathBuf;
+
+use ::rfwr::{
+    Metric, Rfwr, RfwrBuilder, DEFAULT_A_MIN, DEFAULT_FORGETTING, DEFAULT_P0,
+    DEFAULT_UPDATE_CUTOFF, MAX_DIM,
+};
+use numpy::ndarray::ArrayView2;
+use numpy::{PyArray1, PyArray2, ToPyArray};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyTuple};
+
+use crate::convert::{to_array, Array};
+use crate::errors::{invalid, rfwr_error};
+
+/// Batch predictions with at least this many rows release the GIL (≳ 50 µs of work for the
+/// paper's models, far above the cost of releasing and re-acquiring it).
+const DETACH_MIN_ROWS: usize = 32;
+
+/// Receptive Field Weighted Regression (Schaal & Atkeson), the function approximator of
+/// Morimoto et al. (eq. 3-8): Gaussian receptive fields with centre c_k and distance metric D,
+/// each with a local linear model fitted by weighted recursive least squares with forgetting.
+///
+/// RFWR(n_in, n_out, D, *, forgetting=0.999, a_min=exp(-0.5), p0=1e4, update_cutoff=1e-3)
+///
+/// D is the distance metric of every field (1/(input unit)²): a vector of n_in positive values
+/// (diagonal) or a symmetric positive definite (n_in, n_in) matrix; the activation of field k is
+/// exp(-0.5 (x - c_k)ᵀ D (x - c_k)). forgetting is λ ∈ (0, 1] of eq. 7, a_min ∈ (0, 1) the
+/// allocation threshold of eq. 8, p0 > 0 the initial P = p0·I of a new field (the default makes
+/// the prior weaker than one sample for metrics up to 1e4), and update_cutoff ∈ [0, 1) the
+/// activation a field must exceed to be updated (0: every field, exactly as eq. 6-7; the default
+/// 1e-3 is LWPR's). With λ < 1, P is kept from winding up: a step whose forgetting would make
+/// trace(P) exceed p0·(n_in + 1) is taken with λ = 1, which never happens to a well-excited
+/// field. Invalid arguments raise ValueError and leave the model unchanged.
+#[pyclass(module = "pmrl._core", name = "RFWR")]
+pub(crate) struct PyRfwr {
+    model: Rfwr,
+}
+
+/// One point `x` or a batch of points, as given by the user.
+enum Points {
+    One(Vec<f64>),
+    Many { rows: usize, data: Vec<f64> },
+}
+
+impl PyRfwr {
+    /// Converts `obj` to one point (`(n,)`, or a scalar when `n == 1`) named `name`.
+    fn point(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str, n: usize) -> PyResult<Vec<f64>> {
+        let array = to_array(py, obj, name)?;
+        match array.shape.as_slice() {
+            [len] if *len == n => Ok(array.data),
+            [] if n == 1 => Ok(array.data),
+            shape => Err(invalid(
+                name,
+                format!("shape {}", shape_text(shape)),
+                &format!("shape ({n},)"),
+            )),
+        }
+    }
+
+    fn points(&self, py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Points> {
+        let n_in = self.model.n_in();
+        let Array { data, shape } = to_array(py, obj, "x")?;
+        match shape.as_slice() {
+            [len] if *len == n_in => Ok(Points::One(data)),
+            [] if n_in == 1 => Ok(Points::One(data)),
+            [rows, len] if *len == n_in => Ok(Points::Many { rows: *rows, data }),
+            shape => Err(invalid(
+                "x",
+                format!("shape {}", shape_text(shape)),
+                &format!("shape ({n_in},) or (N, {n_in})"),
+            )),
+        }
+    }
+
+    fn metric_argument(py: Python<'_>, obj: &Bound<'_, PyAny>, n_in: usize) -> PyResult<Metric> {
+        let Array { data, shape } = to_array(py, obj, "D")?;
+        match shape.as_slice() {
+            [len] if *len == n_in => Ok(Metric::Diagonal(data)),
+            [] if n_in == 1 => Ok(Metric::Diagonal(data)),
+            [rows, cols] if *rows == n_in && *cols == n_in => Ok(Metric::Full(data)),
+            shape => Err(invalid(
+                "D",
+                format!("shape {}", shape_text(shape)),
+                &format!("shape ({n_in},) (the diagonal) or ({n_in}, {n_in}) (a full matrix)"),
+            )),
+        }
+    }
+}
+
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [single] => format!("({single},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+fn dimension(name: &str, value: i64) -> PyResult<usize> {
+    usize::try_from(value)
+        .ok()
+        .filter(|v| (1..=MAX_DIM).contains(v))
+        .ok_or_else(|| invalid(name, value, &format!("an integer in 1..={MAX_DIM}")))
+}
+
+fn counts(py: Python<'_>, obj: &Bound<'_, PyAny>, n_in: usize) -> PyResult<Vec<usize>> {
+    let values = PyRfwr::point(py, obj, "counts", n_in)?;
+    values
+        .iter()
+        .map(|v| {
+            if v.fract() == 0.0 && *v >= 1.0 && *v <= ::rfwr::MAX_GRID_FIELDS as f64 {
+                Ok(*v as usize)
+            } else {
+                Err(invalid("counts", v, "integers >= 1"))
+            }
+        })
+        .collect()
+}
+
+#[pymethods]
+impl PyRfwr {
+    #[new]
+    #[allow(non_snake_case)] // `D` is the paper's name for the distance metric
+    #[allow(clippy::too_many_arguments)] // the Python signature: two sizes, D and four keywords
+    #[pyo3(signature = (
+        n_in, n_out, D, *,
+        forgetting = DEFAULT_FORGETTING,
+        a_min = DEFAULT_A_MIN,
+        p0 = DEFAULT_P0,
+        update_cutoff = DEFAULT_UPDATE_CUTOFF
+    ))]
+    fn new(
+        py: Python<'_>,
+        n_in: i64,
+        n_out: i64,
+        D: &Bound<'_, PyAny>,
+        forgetting: f64,
+        a_min: f64,
+        p0: f64,
+        update_cutoff: f64,
+    ) -> PyResult<Self> {
+        let n_in = dimension("n_in", n_in)?;
+        let n_out = dimension("n_out", n_out)?;
+        let metric = Self::metric_argument(py, D, n_in)?;
+        let model = RfwrBuilder::new(n_in, n_out, metric)
+            .forgetting(forgetting)
+            .a_min(a_min)
+            .p0(p0)
+            .update_cutoff(update_cutoff)
+            .build()
+            .map_err(rfwr_error)?;
+        Ok(Self { model })
+    }
+
+    /// Adds a receptive field at `center` (shape (n_in,)) with slope 0, intercept equal to the
+    /// current prediction there (0 for the first field) and P = p0·I; returns its index.
+    fn add_rf(&mut self, py: Python<'_>, center: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let center = Self::point(py, center, "center", self.model.n_in())?;
+        self.model.add_rf(&center).map_err(rfwr_error)
+    }
+
+    /// Adds a field at every point of the grid numpy.linspace(low[i], high[i], counts[i]) over
+    /// each input i (row-major, the last input varying fastest), each like add_rf with the
+    /// prediction of the model as it was before the call. The paper's value function and policy
+    /// use add_grid([-0.2, -1.0], [0.2, 1.0], [20, 20]).
+    fn add_grid(
+        &mut self,
+        py: Python<'_>,
+        low: &Bound<'_, PyAny>,
+        high: &Bound<'_, PyAny>,
+        counts: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let n_in = self.model.n_in();
+        let low = Self::point(py, low, "low", n_in)?;
+        let high = Self::point(py, high, "high", n_in)?;
+        let counts = self::counts(py, counts, n_in)?;
+        self.model
+            .add_grid(&low, &high, &counts)
+            .map_err(rfwr_error)
+    }
+
+    /// The prediction ĝ(x) (eq. 3): x of shape (n_in,) gives shape (n_out,); a batch (N, n_in)
+    /// gives (N, n_out). Far from every centre it tends to the nearest field (in the D metric).
+    fn predict<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let n_out = self.model.n_out();
+        match self.points(py, x)? {
+            Points::One(x) => {
+                let mut out = [0.0; MAX_DIM];
+                let out = &mut out[..n_out];
+                self.model.predict(&x, out).map_err(rfwr_error)?;
+                Ok(PyArray1::from_slice(py, out).into_any())
+            }
+            Points::Many { rows, data } => {
+                let mut out = vec![0.0; rows * n_out];
+                let model = &self.model;
+                if rows >= DETACH_MIN_ROWS {
+                    py.detach(|| model.predict_many(&data, &mut out))
+                } else {
+                    model.predict_many(&data, &mut out)
+                }
+                .map_err(rfwr_error)?;
+                matrix(py, &out, rows, n_out).map(Bound::into_any)
+            }
+        }
+    }
+
+    /// Learns the target y (shape (n_out,)) at x (shape (n_in,)): allocates a field at x if
+    /// none is activated at least a_min (eq. 8), then updates every field activated more than
+    /// update_cutoff (eq. 6-7). Returns the prediction at x before the update, shape (n_out,).
+    fn update<'py>(
+        &mut self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        y: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (n_in, n_out) = (self.model.n_in(), self.model.n_out());
+        let x = Self::point(py, x, "x", n_in)?;
+        let y = Self::point(py, y, "y", n_out)?;
+        let mut before = [0.0; MAX_DIM];
+        let before = &mut before[..n_out];
+        self.model.update(&x, &y, before).map_err(rfwr_error)?;
+        Ok(PyArray1::from_slice(py, before))
+    }
+
+    /// The exact Jacobian ∂ĝ/∂x at x (shape (n_in,)), shape (n_out, n_in): entry [o, i] is
+    /// ∂ĝ_o/∂x_i, activations included.
+    fn gradient<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (n_in, n_out) = (self.model.n_in(), self.model.n_out());
+        let x = Self::point(py, x, "x", n_in)?;
+        let mut jacobian = [0.0; MAX_DIM * MAX_DIM];
+        let jacobian = &mut jacobian[..n_out * n_in];
+        self.model.gradient(&x, jacobian).map_err(rfwr_error)?;
+        matrix(py, jacobian, n_out, n_in)
+    }
+
+    /// Number of receptive fields.
+    #[getter]
+    fn n_rf(&self) -> usize {
+        self.model.n_rf()
+    }
+
+    /// The centres of all fields, shape (n_rf, n_in), in allocation order.
+    #[getter]
+    fn centers<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        matrix(
+            py,
+            &self.model.centers(),
+            self.model.n_rf(),
+            self.model.n_in(),
+        )
+    }
+
+    /// Number of inputs.
+    #[getter]
+    fn n_in(&self) -> usize {
+        self.model.n_in()
+    }
+
+    /// Number of outputs.
+    #[getter]
+    fn n_out(&self) -> usize {
+        self.model.n_out()
+    }
+
+    /// The distance metric D of every field, shape (n_in, n_in).
+    #[getter(D)]
+    fn metric_matrix<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n_in = self.model.n_in();
+        matrix(py, self.model.params().metric().matrix(), n_in, n_in)
+    }
+
+    /// The forgetting factor λ of eq. 7.
+    #[getter]
+    fn forgetting(&self) -> f64 {
+        self.model.params().forgetting()
+    }
+
+    /// The allocation threshold a_min of eq. 8.
+    #[getter]
+    fn a_min(&self) -> f64 {
+        self.model.params().a_min()
+    }
+
+    /// The initial P = p0·I of a new field.
+    #[getter]
+    fn p0(&self) -> f64 {
+        self.model.params().p0()
+    }
+
+    /// The activation a field must exceed to be updated.
+    #[getter]
+    fn update_cutoff(&self) -> f64 {
+        self.model.params().update_cutoff()
+    }
+
+    /// The model as bytes (magic, format version, parameters and fields); from_bytes reads them
+    /// back bit-identically.
+    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let bytes = self.model.to_bytes().map_err(rfwr_error)?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    /// Reads a model written by to_bytes; ValueError for bytes of another format version or
+    /// that are not a model.
+    #[classmethod]
+    fn from_bytes(_cls: &Bound<'_, pyo3::types::PyType>, data: &[u8]) -> PyResult<Self> {
+        Rfwr::from_bytes(data)
+            .map(|model| Self { model })
+            .map_err(rfwr_error)
+    }
+
+    /// Writes the model to `path` atomically (temporary file, then rename).
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        self.model.save(path).map_err(rfwr_error)
+    }
+
+    /// Reads a model file written by save.
+    #[classmethod]
+    fn load(_cls: &Bound<'_, pyo3::types::PyType>, path: PathBuf) -> PyResult<Self> {
+        Rfwr::load(path)
+            .map(|model| Self { model })
+            .map_err(rfwr_error)
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let from_bytes = slf.get_type().getattr("from_bytes")?;
+        let bytes = slf.borrow().to_bytes(py)?;
+        PyTuple::new(py, [from_bytes, PyTuple::new(py, [bytes])?.into_any()])
+    }
+
+    fn __copy__(&self) -> Self {
+        Self {
+            model: self.model.clone(),
+        }
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.__copy__()
+    }
+
+    fn __repr__(&self) -> String {
+        let params = self.model.params();
+        format!(
+            "RFWR(n_in={}, n_out={}, n_rf={}, forgetting={}, a_min={}, p0={}, update_cutoff={})",
+            self.model.n_in(),
+            self.model.n_out(),
+            self.model.n_rf(),
+            params.forgetting(),
+            params.a_min(),
+            params.p0(),
+            params.update_cutoff()
+        )
+    }
+}
+
+/// A row-major `rows × cols` slice as a new numpy array.
+fn matrix<'py>(
+    py: Python<'py>,
+    values: &[f64],
+    rows: usize,
+    cols: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    ArrayView2::from_shape((rows, cols), values)
+        .map(|view| view.to_pyarray(py))
+        .map_err(|err| pyo3::exceptions::PyRuntimeError::new_err(err.to_string()))
+}
+
+/// Adds the RFWR class to the module.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyRfwr>()
+}
