@@ -42,10 +42,7 @@ pub(crate) fn exp_nonpositive(t: f64) -> f64 {
     let shifted = clamped * std::f64::consts::LOG2_E + SHIFTER;
     let k = shifted - SHIFTER;
     let r = (clamped - k * LN2_HI) - k * LN2_LO;
-    let mut p = INVERSE_FACTORIALS[DEGREE];
-    for coefficient in INVERSE_FACTORIALS[..DEGREE].iter().rev() {
-        p = p * r + coefficient;
-    }
+    let p = taylor_estrin(r);
     // 2^k from the integer k held in the low bits of `shifted` (k + 1023 ∈ [2, 1023]).
     let two_to_k = f64::from_bits(shifted.to_bits().wrapping_add(1023) << 52);
     if t < MIN_ARGUMENT {
@@ -53,6 +50,22 @@ pub(crate) fn exp_nonpositive(t: f64) -> f64 {
     } else {
         p * two_to_k
     }
+}
+
+/// `Σ_{n ≤ 13} rⁿ/n!` by Estrin's scheme: the same polynomial as Horner's rule, but with a
+/// dependency chain of 6 multiply-adds instead of 13, so that consecutive fields overlap in the
+/// pipeline (the activation loop was bound by that chain's latency).
+#[inline(always)]
+fn taylor_estrin(r: f64) -> f64 {
+    let c = &INVERSE_FACTORIALS;
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let pair = |n: usize| c[n] + c[n + 1] * r;
+    let quad = |n: usize| pair(n) + pair(n + 2) * r2;
+    let low = quad(0) + quad(4) * r4;
+    let high = quad(8) + (pair(12)) * r4;
+    low + high * r8
 }
 
 #[cfg(test)]

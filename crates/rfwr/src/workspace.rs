@@ -88,29 +88,47 @@ impl Rfwr {
         if n == 0 {
             return None;
         }
-        for ((d_i, center_i), x_i) in pass.d.chunks_exact_mut(n).zip(&self.center_columns).zip(x) {
-            for (d, c) in d_i.iter_mut().zip(center_i) {
-                *d = x_i - c;
-            }
-        }
         let metric = self.params.metric().matrix();
-        let diagonal = self.params.metric().is_diagonal();
-        for (i, metric_d_i) in pass.metric_d.chunks_exact_mut(n).enumerate() {
-            metric_d_i.fill(0.0);
-            for (j, d_j) in pass.d.chunks_exact(n).enumerate() {
-                if diagonal && i != j {
-                    continue;
-                }
-                let m = metric[i * n_in + j];
-                for (out, d) in metric_d_i.iter_mut().zip(d_j) {
-                    *out += m * d;
+        if self.params.metric().is_diagonal() {
+            // One fused loop per input: d, D d and the running q (all exact as in the general
+            // path below, which adds the zero off-diagonal terms).
+            let columns = pass
+                .d
+                .chunks_exact_mut(n)
+                .zip(pass.metric_d.chunks_exact_mut(n));
+            for (i, ((d_i, metric_d_i), (center_i, x_i))) in
+                columns.zip(self.center_columns.iter().zip(x)).enumerate()
+            {
+                let m = metric[i * n_in + i];
+                let fields = d_i.iter_mut().zip(metric_d_i.iter_mut()).zip(center_i);
+                for (q, ((d, md), c)) in pass.q.iter_mut().zip(fields) {
+                    *d = x_i - c;
+                    *md = m * *d;
+                    *q = if i == 0 { *d * *md } else { *q + *d * *md };
                 }
             }
-        }
-        pass.q.fill(0.0);
-        for (d_i, metric_d_i) in pass.d.chunks_exact(n).zip(pass.metric_d.chunks_exact(n)) {
-            for ((q, d), md) in pass.q.iter_mut().zip(d_i).zip(metric_d_i) {
-                *q += d * md;
+        } else {
+            for ((d_i, center_i), x_i) in
+                pass.d.chunks_exact_mut(n).zip(&self.center_columns).zip(x)
+            {
+                for (d, c) in d_i.iter_mut().zip(center_i) {
+                    *d = x_i - c;
+                }
+            }
+            for (i, metric_d_i) in pass.metric_d.chunks_exact_mut(n).enumerate() {
+                metric_d_i.fill(0.0);
+                for (j, d_j) in pass.d.chunks_exact(n).enumerate() {
+                    let m = metric[i * n_in + j];
+                    for (out, d) in metric_d_i.iter_mut().zip(d_j) {
+                        *out += m * d;
+                    }
+                }
+            }
+            pass.q.fill(0.0);
+            for (d_i, metric_d_i) in pass.d.chunks_exact(n).zip(pass.metric_d.chunks_exact(n)) {
+                for ((q, d), md) in pass.q.iter_mut().zip(d_i).zip(metric_d_i) {
+                    *q += d * md;
+                }
             }
         }
         let q_min = lane_min(pass.q);

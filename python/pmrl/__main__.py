@@ -1,0 +1,5 @@
+"""`python -m pmrl` runs the command line."""
+
+from pmrl.cli import main
+
+raise SystemExit(main())
