@@ -71,10 +71,12 @@ impl Rfwr {
         Self::check_output("jacobian", jacobian, n_out * n_in)?;
         value.fill(0.0);
         jacobian.fill(0.0);
-        self.with_pass(x, |pass, nearest| {
-            let Some((nearest, _)) = nearest else {
+        self.with_pass(x, true, |pass, q_min| {
+            let Some(q_min) = q_min else {
                 return;
             };
+            // The first field at q_min (its weight is exactly 1).
+            let nearest = pass.q.iter().position(|q| *q == q_min).unwrap_or(0);
             let sum_w = lane_sum(pass.w);
             let mut weighted_metric_d = [0.0; MAX_DIM];
             for (g, metric_d_i) in weighted_metric_d
@@ -108,8 +110,8 @@ impl Rfwr {
     /// [`predict`](Self::predict) without validation.
     pub(crate) fn predict_unchecked(&self, x: &[f64], out: &mut [f64]) {
         out.fill(0.0);
-        self.with_pass(x, |pass, nearest| {
-            if nearest.is_some() {
+        self.with_pass(x, false, |pass, q_min| {
+            if q_min.is_some() {
                 let n = self.n_rf();
                 let sum_w = lane_sum(pass.w);
                 for (out_o, h_o) in out.iter_mut().zip(pass.h.chunks_exact(n)) {

@@ -52,8 +52,8 @@ impl Rfwr {
         with_buffer(Pass::len(n_in, n_out, n), |buffer| {
             let mut pass = Pass::new(buffer, n_in, n);
             prediction_before.fill(0.0);
-            let max_activation = match self.fill(x, &mut pass) {
-                Some((_, q_min)) => {
+            let max_activation = match self.fill(x, &mut pass, false) {
+                Some(q_min) => {
                     let sum_w = lane_sum(pass.w);
                     for (out, h_o) in prediction_before.iter_mut().zip(pass.h.chunks_exact(n)) {
                         *out = lane_dot(pass.w, h_o) / sum_w;

@@ -23,7 +23,8 @@ thread_local! {
 pub(crate) struct Pass<'a> {
     /// `d_i[k] = x_i − c_k,i`.
     pub d: &'a mut [f64],
-    /// `(D d)_i[k]`, so that `∂ ln a_k/∂x_i = −(D d)_i[k]`.
+    /// `(D d)_i[k]`, so that `∂ ln a_k/∂x_i = −(D d)_i[k]` (for a diagonal metric only filled
+    /// when asked for: only the gradient reads it).
     pub metric_d: &'a mut [f64],
     /// `q[k] = dᵀ D d`.
     pub q: &'a mut [f64],
@@ -71,19 +72,20 @@ impl Rfwr {
     pub(crate) fn with_pass<R>(
         &self,
         x: &[f64],
-        body: impl FnOnce(&mut Pass<'_>, Option<(usize, f64)>) -> R,
+        with_metric_d: bool,
+        body: impl FnOnce(&mut Pass<'_>, Option<f64>) -> R,
     ) -> R {
         let (n_in, n_out, n) = (self.n_in(), self.n_out(), self.n_rf());
         with_buffer(Pass::len(n_in, n_out, n), |buffer| {
             let mut pass = Pass::new(buffer, n_in, n);
-            let nearest = self.fill(x, &mut pass);
-            body(&mut pass, nearest)
+            let q_min = self.fill(x, &mut pass, with_metric_d);
+            body(&mut pass, q_min)
         })
     }
 
-    /// Fills `d`, `metric_d`, `q`, `w` and `h` at `x` and returns the nearest field with its
-    /// `q_min` (the first one on ties), or `None` for a model without fields.
-    pub(crate) fn fill(&self, x: &[f64], pass: &mut Pass<'_>) -> Option<(usize, f64)> {
+    /// Fills `d`, `q`, `w`, `h` (and `metric_d` if `with_metric_d` or the metric is full) at
+    /// `x` and returns the smallest `q`, or `None` for a model without fields.
+    pub(crate) fn fill(&self, x: &[f64], pass: &mut Pass<'_>, with_metric_d: bool) -> Option<f64> {
         let (n_in, n) = (self.n_in(), self.n_rf());
         if n == 0 {
             return None;
@@ -100,11 +102,22 @@ impl Rfwr {
                 columns.zip(self.center_columns.iter().zip(x)).enumerate()
             {
                 let m = metric[i * n_in + i];
-                let fields = d_i.iter_mut().zip(metric_d_i.iter_mut()).zip(center_i);
-                for (q, ((d, md), c)) in pass.q.iter_mut().zip(fields) {
-                    *d = x_i - c;
-                    *md = m * *d;
-                    *q = if i == 0 { *d * *md } else { *q + *d * *md };
+                if with_metric_d {
+                    let fields = d_i.iter_mut().zip(metric_d_i.iter_mut()).zip(center_i);
+                    for (q, ((d, md), c)) in pass.q.iter_mut().zip(fields) {
+                        *d = x_i - c;
+                        *md = m * *d;
+                        *q = if i == 0 { *d * *md } else { *q + *d * *md };
+                    }
+                } else {
+                    for (q, (d, c)) in pass.q.iter_mut().zip(d_i.iter_mut().zip(center_i)) {
+                        *d = x_i - c;
+                        *q = if i == 0 {
+                            *d * (m * *d)
+                        } else {
+                            *q + *d * (m * *d)
+                        };
+                    }
                 }
             }
         } else {
@@ -132,7 +145,6 @@ impl Rfwr {
             }
         }
         let q_min = lane_min(pass.q);
-        let nearest = pass.q.iter().position(|q| *q == q_min).unwrap_or(0);
         for (w, q) in pass.w.iter_mut().zip(pass.q.iter()) {
             *w = exp_nonpositive(-0.5 * (q - q_min));
         }
@@ -149,7 +161,7 @@ impl Rfwr {
                 }
             }
         }
-        Some((nearest, q_min))
+        Some(q_min)
     }
 }
 
