@@ -10,6 +10,7 @@ in N·m; x forward, y up.
 """
 
 from pmrl._core import (
+    RFWR,
     BipedSim,
     MinJerk,
     NominalPattern,
@@ -19,6 +20,7 @@ from pmrl._core import (
 )
 
 __all__ = [
+    "RFWR",
     "BipedSim",
     "MinJerk",
     "NominalPattern",

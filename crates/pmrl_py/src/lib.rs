@@ -9,6 +9,7 @@ mod errors;
 mod minjerk;
 mod pattern;
 mod plant;
+mod rfwr;
 
 use pyo3::prelude::*;
 
@@ -20,5 +21,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     pattern::register(m)?;
     controller::register(m)?;
     plant::register(m)?;
+    rfwr::register(m)?;
     Ok(())
 }
