@@ -5,5 +5,22 @@ never need to import directly.
 """
 
 from pmrl._core import __version__
+from pmrl._fields import ConfigError
+from pmrl.config import PRESETS, Config, TrialConfig, load_config
+from pmrl.learner import LearnStep, PoincareLearner, SectionTransition
+from pmrl.learner_config import LearnerConfig
+from pmrl.schedules import LinearDecaySigma
 
-__all__ = ["__version__"]
+__all__ = [
+    "__version__",
+    "PRESETS",
+    "Config",
+    "ConfigError",
+    "LearnStep",
+    "LearnerConfig",
+    "LinearDecaySigma",
+    "PoincareLearner",
+    "SectionTransition",
+    "TrialConfig",
+    "load_config",
+]

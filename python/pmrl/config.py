@@ -1,0 +1,277 @@
+"""The run configuration: one frozen :class:`Config` of sections, loaded from TOML presets.
+
+A run is described by four sections: ``learner`` (:class:`~pmrl.LearnerConfig`), ``schedule``
+(:class:`~pmrl.LinearDecaySigma`), ``trial`` (:class:`TrialConfig`) and ``walker``, a plain table
+handed as is to the Rust walker (``pmrl.Walker(config=...)``), which validates its own keys.
+
+The presets ``sim`` (paper §III) and ``robot`` (§IV, run against the simulator) are TOML files
+shipped inside the package (``pmrl/presets/*.toml``). :func:`load_config` starts from a preset and
+applies a user's overrides, from a dict or a TOML file: any field may be overridden, and unknown or
+ill-typed fields are rejected with a :class:`~pmrl.ConfigError` naming their dotted path.
+:meth:`Config.to_toml` writes the resolved configuration, which :meth:`Config.from_toml` reads back
+to an equal ``Config``.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+import os
+import sys
+from collections.abc import Mapping
+from importlib import resources
+from typing import Any
+
+from pmrl import _toml
+from pmrl._fields import ConfigError, coerce_fields, reject_unknown, require, setting
+from pmrl.learner_config import LearnerConfig
+from pmrl.schedules import LinearDecaySigma
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:
+    import tomli as tomllib
+
+PRESETS = ("sim", "robot")
+"""Names of the presets shipped with the package."""
+
+
+@dataclasses.dataclass(frozen=True)
+class TrialConfig:
+    """How a run is divided into trials and when a trial ends (paper §III, §IV)."""
+
+    n_trials: int = setting(200, "number of trials in the run")
+    seed: int = setting(0, "seed of the run's random generator (exploration noise)")
+    max_duration_s: float = setting(
+        15.0, "a trial succeeds and ends after this much walking [s]; inf for no time limit"
+    )
+    max_steps: int = setting(
+        0, "a trial ends after this many steps (touchdowns, initial ones included); 0 for no limit"
+    )
+    initial_state_machine_steps: int = setting(
+        0, "steps driven by the state-machine controller before the learner acts"
+    )
+
+    def __post_init__(self) -> None:
+        coerce_fields(self)
+        require(self.n_trials >= 1, "n_trials", self.n_trials, "an integer >= 1")
+        require(self.seed >= 0, "seed", self.seed, "an integer >= 0")
+        require(
+            self.max_duration_s > 0,
+            "max_duration_s",
+            self.max_duration_s,
+            "a duration > 0 [s] (inf for no limit)",
+        )
+        require(self.max_steps >= 0, "max_steps", self.max_steps, "an integer >= 0 (0: no limit)")
+        require(
+            self.initial_state_machine_steps >= 0,
+            "initial_state_machine_steps",
+            self.initial_state_machine_steps,
+            "an integer >= 0",
+        )
+        require(
+            math.isfinite(self.max_duration_s) or self.max_steps > 0,
+            "max_duration_s",
+            self.max_duration_s,
+            "a finite duration when max_steps = 0 (a trial needs some limit)",
+        )
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> TrialConfig:
+        """Build from a mapping of field names (a TOML ``[trial]`` table); unknown keys fail."""
+        reject_unknown(cls, data)
+        return cls(**data)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as a plain dict, the inverse of :meth:`from_dict`."""
+        return dataclasses.asdict(self)
+
+
+_SECTIONS: dict[str, Any] = {
+    "learner": LearnerConfig,
+    "schedule": LinearDecaySigma,
+    "trial": TrialConfig,
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class Config:
+    """Everything a training run needs, as four sections (see the module docstring)."""
+
+    learner: LearnerConfig = dataclasses.field(
+        default_factory=LearnerConfig, metadata={"help": "value, policy and map learning"}
+    )
+    schedule: LinearDecaySigma = dataclasses.field(
+        default_factory=LinearDecaySigma, metadata={"help": "exploration noise σ per trial"}
+    )
+    trial: TrialConfig = dataclasses.field(
+        default_factory=TrialConfig, metadata={"help": "trial count, seed and trial limits"}
+    )
+    walker: dict[str, Any] = dataclasses.field(
+        default_factory=dict, metadata={"help": "passed as is to pmrl.Walker(config=...)"}
+    )
+
+    def __post_init__(self) -> None:
+        for name, section_type in _SECTIONS.items():
+            value = getattr(self, name)
+            if not isinstance(value, section_type):
+                raise ConfigError(name, value, f"a {section_type.__name__}")
+        object.__setattr__(self, "walker", _checked_table("walker", self.walker))
+
+    @property
+    def walker_config(self) -> dict[str, Any]:
+        """The table for ``pmrl.Walker(config=...)``: ``walker`` plus the learner's γ per tick.
+
+        The walker discounts rewards per 1 ms tick (eq. 15); the learner's one γ setting
+        (``learner.discount_per_second``) is handed to it as ``discount_per_step`` so the two can
+        never disagree. Setting ``discount_per_step`` in the walker table is therefore refused.
+        """
+        return {**copy.deepcopy(self.walker), "discount_per_step": self.learner.discount_per_step}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Config:
+        """A ``Config`` from a complete nested mapping: every section, every field present."""
+        if not isinstance(data, Mapping):
+            raise ConfigError("config", data, "a table of sections")
+        known = (*_SECTIONS, "walker")
+        for key in data:
+            if key not in known:
+                raise ConfigError(str(key), data[key], f"one of the sections {list(known)}")
+        sections: dict[str, Any] = {}
+        for name, section_type in _SECTIONS.items():
+            table = data.get(name)
+            if not isinstance(table, Mapping):
+                raise ConfigError(name, table, "a table of fields")
+            missing = [f.name for f in dataclasses.fields(section_type) if f.name not in table]
+            if missing:
+                raise ConfigError(f"{name}.{missing[0]}", None, "a value (the field is missing)")
+            try:
+                sections[name] = section_type.from_dict(table)
+            except ConfigError as error:
+                raise error.within(name) from None
+        return cls(walker=dict(data.get("walker", {})), **sections)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The resolved configuration as plain nested data (lists, no tuples)."""
+        return {
+            "learner": self.learner.to_dict(),
+            "schedule": self.schedule.to_dict(),
+            "trial": self.trial.to_dict(),
+            "walker": copy.deepcopy(self.walker),
+        }
+
+    def to_toml(self) -> str:
+        """The resolved configuration as TOML; :meth:`from_toml` reads it back to an equal one."""
+        return _toml.dumps(self.to_dict())
+
+    @classmethod
+    def from_toml(cls, text: str) -> Config:
+        """The ``Config`` written by :meth:`to_toml` (a complete file, not an override)."""
+        return cls.from_dict(tomllib.loads(text))
+
+
+def load_config(
+    preset: str = "sim",
+    overrides: Mapping[str, Any] | str | os.PathLike[str] | None = None,
+) -> Config:
+    """A preset's configuration with ``overrides`` applied.
+
+    ``overrides`` is a mapping, nested (``{"learner": {"policy_learning_rate": 0.1}}``) or with
+    dotted keys (``{"learner.policy_learning_rate": 0.1}``), or the path of a TOML file with the
+    same tables. Any field may be overridden; walker keys are merged into the preset's walker
+    table (nested tables key by key) and checked later by the walker itself.
+    """
+    data = preset_dict(preset)
+    if overrides is None:
+        return Config.from_dict(data)
+    if isinstance(overrides, (str, os.PathLike)):
+        with open(overrides, "rb") as file:
+            try:
+                table: Mapping[str, Any] = tomllib.load(file)
+            except tomllib.TOMLDecodeError as error:
+                raise ValueError(f"config file {os.fspath(overrides)!r}: {error}") from None
+    elif isinstance(overrides, Mapping):
+        table = _nest_dotted(overrides)
+    else:
+        raise TypeError(f"overrides = {overrides!r}: expected a mapping, a TOML path or None")
+    return Config.from_dict(_merged(data, table, ""))
+
+
+def preset_dict(preset: str) -> dict[str, Any]:
+    """The raw table of the shipped preset ``preset`` (one of :data:`PRESETS`)."""
+    if preset not in PRESETS:
+        raise ValueError(f"preset = {preset!r}: expected one of {list(PRESETS)}")
+    text = resources.files("pmrl").joinpath("presets", f"{preset}.toml").read_text("utf-8")
+    return tomllib.loads(text)
+
+
+def _merged(base: Mapping[str, Any], override: Mapping[str, Any], path: str) -> dict[str, Any]:
+    """``base`` with ``override`` laid over it; new keys are allowed only inside ``walker``."""
+    merged = copy.deepcopy(dict(base))
+    for key, value in override.items():
+        dotted = f"{path}{key}"
+        in_walker = dotted == "walker" or dotted.startswith("walker.")
+        if key not in merged and not in_walker:
+            raise ConfigError(dotted, value, _known_description(path, merged))
+        if isinstance(merged.get(key), dict) and isinstance(value, Mapping):
+            merged[key] = _merged(merged[key], value, f"{dotted}.")
+        elif isinstance(merged.get(key), dict) and not in_walker:
+            raise ConfigError(dotted, value, "a table of fields")
+        else:
+            merged[key] = copy.deepcopy(value)
+    return merged
+
+
+def _known_description(path: str, table: Mapping[str, Any]) -> str:
+    kind = "a section" if not path else "a field"
+    return f"{kind} of {path.rstrip('.') or 'the config'}: one of {sorted(table)}"
+
+
+def _nest_dotted(overrides: Mapping[str, Any]) -> dict[str, Any]:
+    nested: dict[str, Any] = {}
+    for key, value in overrides.items():
+        if not isinstance(key, str):
+            raise ConfigError(repr(key), value, "a string key")
+        *parents, leaf = key.split(".")
+        table = nested
+        for part in parents:
+            table = table.setdefault(part, {})
+            if not isinstance(table, dict):
+                raise ConfigError(key, value, "no clash with a non-table override of its parent")
+        if isinstance(value, Mapping) and isinstance(table.get(leaf), dict):
+            table[leaf].update(_nest_dotted(value))
+        else:
+            table[leaf] = _nest_dotted(value) if isinstance(value, Mapping) else value
+    return nested
+
+
+def _checked_table(path: str, table: Any) -> dict[str, Any]:
+    """A deep copy of ``table`` after checking it holds only TOML-writable values."""
+    if not isinstance(table, Mapping):
+        raise ConfigError(path, table, "a table")
+    checked: dict[str, Any] = {}
+    for key, value in table.items():
+        if not isinstance(key, str):
+            raise ConfigError(f"{path}.{key!r}", value, "a string key")
+        checked[key] = _checked_value(f"{path}.{key}", value)
+    if path == "walker" and "discount_per_step" in checked:
+        raise ConfigError(
+            "walker.discount_per_step",
+            checked["discount_per_step"],
+            "no value here: set learner.discount_per_second (the walker gets it from there)",
+        )
+    return checked
+
+
+def _checked_value(path: str, value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return _checked_table(path, value)
+    if isinstance(value, (list, tuple)):
+        items = [_checked_value(f"{path}[{i}]", v) for i, v in enumerate(value)]
+        if any(isinstance(item, dict) for item in items):
+            raise ConfigError(path, value, "a list of plain values (arrays of tables unsupported)")
+        return items
+    if isinstance(value, (bool, int, float, str)):
+        return value
+    raise ConfigError(path, value, "a TOML value (string, number, bool, list or table)")

@@ -1,0 +1,330 @@
+"""The Poincaré-map SMDP learner of the paper (§II-B, II-E, II-F): V, A, f₁, f₂ and their updates.
+
+One *option* runs from one Poincaré section to the next: section 0 is φ = π/2, section 1 is
+φ = 3π/2. At each section the trainer asks :meth:`PoincareLearner.act` for an action, the walker
+runs the half cycle and reports a :class:`SectionTransition`, and :meth:`PoincareLearner.learn`
+applies the paper's three updates. All four function approximators are :class:`pmrl.RFWR`
+models, so the arithmetic runs in Rust; this module only composes it, once per half cycle.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from pmrl._core import RFWR
+from pmrl.learner_config import STATE_DIM, LearnerConfig
+
+SECTION_NAMES = ("phi=pi/2", "phi=3pi/2")
+"""Section ids as used by :class:`SectionTransition`: 0 is φ = π/2, 1 is φ = 3π/2."""
+
+CHECKPOINT_FORMAT = 1
+"""Version of the dict written by :meth:`PoincareLearner.to_dict`; other versions are refused."""
+
+_MODEL_NAMES = ("value", "policy", "map1", "map2")
+
+
+def _vector(name: str, value: ArrayLike, length: int) -> NDArray[np.float64]:
+    array = np.array(value, dtype=np.float64)
+    if array.shape != (length,):
+        raise ValueError(f"{name} has shape {array.shape}: expected ({length},)")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} = {array.tolist()}: expected finite values")
+    array.flags.writeable = False
+    return array
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class SectionTransition:
+    """One option, from the section state ``x`` to the next section (or to a fall).
+
+    ``section`` is where the option started (0: φ = π/2, learned by f₁; 1: φ = 3π/2, learned by
+    f₂). ``u`` is the action actually applied (after clipping). ``reward`` is the discounted sum
+    Σ_{k=t+1}^{t_T} γ^(k−t−1) r(k) over the option's ticks and ``discount`` is γ^(t_T − t), both
+    exactly as the walker returns them (eq. 15, γ per 1 ms tick). ``x_next`` is the state at the
+    next section; it is ``None`` (or ignored) when ``fell``: a fall ends the option with its
+    penalty inside ``reward`` and there is no next section state. ``timed_out`` marks an option
+    that reached the next section when the trial's limit ended the trial there: a truncation, so
+    the learner still bootstraps from ``V(x_next)`` and still trains the map. A walker that stops
+    mid-option on a time limit must not report that partial option as a transition. A transition
+    that is both ``fell`` and ``timed_out`` is treated as a fall.
+    """
+
+    x: NDArray[np.float64]
+    section: int
+    u: NDArray[np.float64]
+    reward: float
+    discount: float
+    x_next: NDArray[np.float64] | None
+    fell: bool
+    timed_out: bool = False
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "x", _vector("x", self.x, STATE_DIM))
+        if self.section not in (0, 1) or isinstance(self.section, bool):
+            raise ValueError(f"section = {self.section!r}: expected 0 (φ = π/2) or 1 (φ = 3π/2)")
+        object.__setattr__(self, "section", int(self.section))
+        u = np.array(self.u, dtype=np.float64)
+        if u.ndim != 1 or u.size == 0:
+            raise ValueError(f"u has shape {u.shape}: expected (n_actions,)")
+        object.__setattr__(self, "u", _vector("u", u, u.size))
+        for name in ("fell", "timed_out"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise TypeError(f"{name} = {getattr(self, name)!r}: expected a bool")
+            object.__setattr__(self, name, bool(getattr(self, name)))
+        if not math.isfinite(self.reward):
+            raise ValueError(f"reward = {self.reward!r}: expected a finite number")
+        if not (math.isfinite(self.discount) and 0 < self.discount <= 1):
+            raise ValueError(f"discount = {self.discount!r}: expected γ^(t_T − t) in (0, 1]")
+        object.__setattr__(self, "reward", float(self.reward))
+        object.__setattr__(self, "discount", float(self.discount))
+        if self.x_next is None:
+            if not self.fell:
+                raise ValueError("x_next = None: expected the next section state unless fell")
+        else:
+            object.__setattr__(self, "x_next", _vector("x_next", self.x_next, STATE_DIM))
+
+
+@dataclasses.dataclass(frozen=True)
+class LearnStep:
+    """What one :meth:`PoincareLearner.learn` did, for logging.
+
+    ``td_error`` is δ (eq. 15), ``value_target`` the target V(x) + β·δ given to V (eq. 16),
+    ``policy_step`` the unclipped step α·(∂V/∂x)(∂f/∂u) of eq. 19 [rad per action] and
+    ``policy_target`` the target the policy mean was updated towards (clipped to the action box).
+    """
+
+    td_error: float
+    value_target: float
+    policy_step: tuple[float, ...]
+    policy_target: tuple[float, ...]
+
+
+class PoincareLearner:
+    """Value function, policy and the two Poincaré maps of the paper, with their update rules.
+
+    - V(x): RFWR 2 → 1 on the state grid (``config.grid_counts`` over ``state_low..state_high``).
+    - A(x): RFWR 2 → n_actions on the same grid, the mean of the Gaussian policy (eq. 17-18).
+    - f₁, f₂: RFWR (2 + n_actions) → 2 from (x, u) at one section to x at the next (eq. 9-10),
+      each starting from one receptive field at the origin and allocating more as data arrive.
+
+    All new models start at zero output, so the initial policy is u ≡ 0 (the nominal pattern).
+    The learner holds no random state: exploration noise comes from the generator passed to
+    :meth:`act`, so a run is reproducible from its seed alone.
+    """
+
+    def __init__(self, config: LearnerConfig | None = None) -> None:
+        self._config = LearnerConfig() if config is None else config
+        if not isinstance(self._config, LearnerConfig):
+            raise TypeError(f"config = {config!r}: expected a LearnerConfig")
+        c = self._config
+        self._value = self._grid_model(1, c.value_metric)
+        self._policy = self._grid_model(c.n_actions, c.policy_metric)
+        self._maps = (self._map_model(), self._map_model())
+        self._low = np.array(c.action_low)
+        self._high = np.array(c.action_high)
+
+    @property
+    def config(self) -> LearnerConfig:
+        """The settings this learner was built with."""
+        return self._config
+
+    @property
+    def n_actions(self) -> int:
+        """Number of action components."""
+        return self._config.n_actions
+
+    @property
+    def value_model(self) -> RFWR:
+        """V(x), the RFWR behind :meth:`value` (shared, not a copy)."""
+        return self._value
+
+    @property
+    def policy_model(self) -> RFWR:
+        """A(x), the RFWR behind :meth:`greedy` (shared, not a copy)."""
+        return self._policy
+
+    @property
+    def poincare_maps(self) -> tuple[RFWR, RFWR]:
+        """(f₁, f₂): f₁ maps (x, u) at φ = π/2 to x at 3π/2, f₂ from 3π/2 to π/2 (shared)."""
+        return self._maps
+
+    def value(self, x: ArrayLike) -> float:
+        """V(x), the learned value of the section state x = (d [m], ḋ [m/s])."""
+        return float(self._value.predict(_vector("x", x, STATE_DIM))[0])
+
+    def greedy(self, x: ArrayLike) -> NDArray[np.float64]:
+        """The policy mean A(x) clipped to the action box [rad]; draws no random number."""
+        return self._nominal_action(_vector("x", x, STATE_DIM))
+
+    def act(self, x: ArrayLike, sigma: float, rng: np.random.Generator) -> NDArray[np.float64]:
+        """An exploratory action u = clip(A(x) + σ·n), n ~ N(0, I) (eq. 18) [rad].
+
+        Draw order, for bit-reproducibility: exactly one ``rng.standard_normal(n_actions)`` per
+        call (component i of n goes to action i), whatever σ is, so the generator's stream does
+        not depend on the schedule. Nothing else in the learner draws random numbers.
+        """
+        state = _vector("x", x, STATE_DIM)
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError(f"rng = {rng!r}: expected a numpy.random.Generator")
+        if not (math.isfinite(sigma) and sigma >= 0):
+            raise ValueError(f"sigma = {sigma!r}: expected a finite number >= 0")
+        noise = rng.standard_normal(self.n_actions)
+        mean = self._policy.predict(state)
+        return np.clip(mean + sigma * noise, self._low, self._high)
+
+    def predict_next(self, x: ArrayLike, section: int, u: ArrayLike) -> NDArray[np.float64]:
+        """The Poincaré map's prediction x̂ of the next section state from ``x`` and action ``u``."""
+        if section not in (0, 1) or isinstance(section, bool):
+            raise ValueError(f"section = {section!r}: expected 0 (φ = π/2) or 1 (φ = 3π/2)")
+        z = np.concatenate([_vector("x", x, STATE_DIM), _vector("u", u, self.n_actions)])
+        return np.asarray(self._maps[section].predict(z))
+
+    def learn(self, transition: SectionTransition) -> LearnStep:
+        """Apply the paper's updates for one option, in this order, and report them.
+
+        1. δ = reward + discount·V(x_next) − V(x) (eq. 15), from V before any update this call;
+           after a fall δ = reward − V(x): no bootstrap (the fall penalty is inside ``reward``).
+           A time-limit truncation (``timed_out``) bootstraps like any option.
+        2. Poincaré map f_section ← update([x, u] → x_next), unless the option ended in a fall.
+        3. V ← update(x → V(x) + β·δ) (eq. 16).
+        4. Policy (eq. 19): a = clip(A(x)); x̂ = f_section(x, a); g = ∂V/∂x at x̂; J = ∂f/∂u at
+           (x, a); A ← update(x → clip(a + α·g·J)).
+
+        Why this order: δ must be eq. 15's error of the value function that produced it, so it
+        is computed first; the policy step reads the map and V, so it comes last and uses both
+        with this transition already learned (the map's newest data near (x, u) and V's newest
+        estimate near the predicted x̂), as in the paper's order of presentation (map §II-B,
+        value §II-E, policy §II-F). The policy target is clipped to the action box so that A
+        stays where the map has seen data; the step is computed at the clipped mean, the action
+        the walker would actually receive.
+        """
+        if not isinstance(transition, SectionTransition):
+            raise TypeError(f"transition = {transition!r}: expected a SectionTransition")
+        t = transition
+        if t.u.shape != (self.n_actions,):
+            raise ValueError(f"transition.u has shape {t.u.shape}: expected ({self.n_actions},)")
+        c = self._config
+        poincare_map = self._maps[t.section]
+
+        value_here = float(self._value.predict(t.x)[0])
+        td_target = t.reward
+        if not t.fell:
+            assert t.x_next is not None
+            td_target += t.discount * float(self._value.predict(t.x_next)[0])
+        td_error = td_target - value_here
+
+        if not t.fell:
+            poincare_map.update(np.concatenate([t.x, t.u]), t.x_next)
+
+        value_target = value_here + c.value_learning_rate * td_error
+        self._value.update(t.x, [value_target])
+
+        nominal = self._nominal_action(t.x)
+        z = np.concatenate([t.x, nominal])
+        predicted_next = poincare_map.predict(z)
+        value_gradient = np.asarray(self._value.gradient(predicted_next))
+        action_jacobian = np.asarray(poincare_map.gradient(z))[:, STATE_DIM:]
+        policy_step = c.policy_learning_rate * (value_gradient @ action_jacobian)[0]
+        policy_target = np.clip(nominal + policy_step, self._low, self._high)
+        self._policy.update(t.x, policy_target)
+
+        return LearnStep(
+            td_error=td_error,
+            value_target=value_target,
+            policy_step=tuple(float(v) for v in policy_step),
+            policy_target=tuple(float(v) for v in policy_target),
+        )
+
+    def rf_counts(self) -> dict[str, int]:
+        """Receptive fields allocated per model: ``{value, policy, map1, map2}``."""
+        return {
+            name: int(model.n_rf) for name, model in zip(_MODEL_NAMES, self._models(), strict=True)
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        """Checkpoint state: the config and each model's bytes; :meth:`from_dict` restores it
+        bit-identically."""
+        return {
+            "format": CHECKPOINT_FORMAT,
+            "config": self._config.to_dict(),
+            "models": {
+                name: bytes(model.to_bytes())
+                for name, model in zip(_MODEL_NAMES, self._models(), strict=True)
+            },
+        }
+
+    @classmethod
+    def from_dict(cls, state: dict[str, Any]) -> PoincareLearner:
+        """The learner saved by :meth:`to_dict`; refuses other checkpoint formats."""
+        if state.get("format") != CHECKPOINT_FORMAT:
+            raise ValueError(
+                f"learner checkpoint format = {state.get('format')!r}: expected {CHECKPOINT_FORMAT}"
+            )
+        learner = cls(LearnerConfig.from_dict(state["config"]))
+        learner._restore_models(state["models"])
+        return learner
+
+    def __getstate__(self) -> dict[str, Any]:
+        return self.to_dict()
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        restored = PoincareLearner.from_dict(state)
+        self.__dict__.update(restored.__dict__)
+
+    def __repr__(self) -> str:
+        return f"PoincareLearner(rf_counts={self.rf_counts()}, config={self._config!r})"
+
+    def _models(self) -> tuple[RFWR, RFWR, RFWR, RFWR]:
+        return (self._value, self._policy, self._maps[0], self._maps[1])
+
+    def _restore_models(self, models: dict[str, bytes]) -> None:
+        missing = [name for name in _MODEL_NAMES if name not in models]
+        if missing:
+            raise ValueError(f"learner checkpoint models lack {missing}: expected {_MODEL_NAMES}")
+        value, policy, map1, map2 = (RFWR.from_bytes(models[name]) for name in _MODEL_NAMES)
+        expected_shapes = {
+            "value": (STATE_DIM, 1),
+            "policy": (STATE_DIM, self.n_actions),
+            "map1": (STATE_DIM + self.n_actions, STATE_DIM),
+            "map2": (STATE_DIM + self.n_actions, STATE_DIM),
+        }
+        for name, model in zip(_MODEL_NAMES, (value, policy, map1, map2), strict=True):
+            shape = (model.n_in, model.n_out)
+            if shape != expected_shapes[name]:
+                raise ValueError(
+                    f"learner checkpoint model {name} maps {shape[0]} -> {shape[1]}: expected "
+                    f"{expected_shapes[name][0]} -> {expected_shapes[name][1]} for this config"
+                )
+        self._value, self._policy, self._maps = value, policy, (map1, map2)
+
+    def _nominal_action(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.clip(np.asarray(self._policy.predict(x)), self._low, self._high)
+
+    def _grid_model(self, n_out: int, metric: tuple[float, ...]) -> RFWR:
+        c = self._config
+        model = self._rfwr(STATE_DIM, n_out, metric)
+        model.add_grid(list(c.state_low), list(c.state_high), list(c.grid_counts))
+        return model
+
+    def _map_model(self) -> RFWR:
+        n_in = STATE_DIM + self.n_actions
+        model = self._rfwr(n_in, STATE_DIM, self._config.map_metric)
+        model.add_rf(np.zeros(n_in))
+        return model
+
+    def _rfwr(self, n_in: int, n_out: int, metric: tuple[float, ...]) -> RFWR:
+        c = self._config
+        return RFWR(
+            n_in,
+            n_out,
+            np.diag(metric),
+            forgetting=c.forgetting,
+            a_min=c.a_min,
+            p0=c.p0,
+            update_cutoff=c.update_cutoff,
+        )

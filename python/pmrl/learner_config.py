@@ -1,0 +1,173 @@
+"""The learner's settings: every constant of the paper's §II-A, II-E and II-F as a named field.
+
+The defaults are the paper's simulation values (§II, §III); the ``robot`` preset changes the action
+to the knee alone and the Poincaré maps' metric to diag(2500, 90, 1600) (§IV).
+
+The state is x = (d, ḋ): d [m] is the horizontal distance from the stance foot to the hip, ḋ [m/s]
+its rate (Fig. 1). Actions u are via-point shifts in rad, in the walker's action order (for the
+``sim`` preset (θ_hip^act, θ_knee^act), eq. 1-2; for ``robot`` (θ_knee^act), eq. 20).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from pmrl._fields import coerce_fields, reject_unknown, require, setting, to_plain
+
+STATE_DIM = 2
+"""Dimension of the learner's state x = (d, ḋ)."""
+
+CONTROL_PERIOD_S = 0.001
+"""The walker's tick Δt [s] (paper §II-D): the walker discounts by γ per tick of this length."""
+
+
+@dataclasses.dataclass(frozen=True)
+class LearnerConfig:
+    """Settings of :class:`pmrl.PoincareLearner`; validated on construction (:class:`ConfigError`).
+
+    Metrics are the diagonals of the receptive fields' distance metric D (eq. 5), in the inverse
+    squared units of their inputs: 1/m² for d, s²/m² for ḋ, 1/rad² for each action.
+    """
+
+    state_low: tuple[float, ...] = setting(
+        (-0.2, -1.0), "lower corner (d [m], ḋ [m/s]) of the value and policy grids"
+    )
+    state_high: tuple[float, ...] = setting(
+        (0.2, 1.0), "upper corner (d [m], ḋ [m/s]) of the value and policy grids"
+    )
+    grid_counts: tuple[int, ...] = setting(
+        (20, 20), "receptive fields per state dimension initially on the value and policy grids"
+    )
+    value_metric: tuple[float, ...] = setting(
+        (2500.0, 90.0), "diagonal of D for the value function V(x) [1/m², s²/m²]"
+    )
+    policy_metric: tuple[float, ...] = setting(
+        (2500.0, 90.0), "diagonal of D for the policy mean A(x) [1/m², s²/m²]"
+    )
+    map_metric: tuple[float, ...] = setting(
+        (2500.0, 225.0, 1600.0, 1600.0),
+        "diagonal of D for both Poincaré maps over (d, ḋ, u...) [1/m², s²/m², 1/rad²...]",
+    )
+    forgetting: float = setting(0.999, "RFWR forgetting factor λ in (0, 1] (eq. 7)")
+    a_min: float = setting(
+        math.exp(-0.5), "RFWR allocation threshold: new field when every activation is below it"
+    )
+    p0: float = setting(1.0e4, "RFWR initial inverse covariance P = p0·I of a new field")
+    update_cutoff: float = setting(
+        1.0e-3, "RFWR: fields with activation at or below this are not updated (0 = update all)"
+    )
+    value_learning_rate: float = setting(0.2, "β: V(x) moves by β·δ towards the TD target (eq. 16)")
+    policy_learning_rate: float = setting(0.2, "α: step of A(x) along ∂V/∂x·∂f/∂u (eq. 19)")
+    discount_per_second: float = setting(
+        0.8, "γ per second of walking; the walker discounts by γ^Δt per 1 ms tick (eq. 13, 15)"
+    )
+    action_low: tuple[float, ...] = setting(
+        (-0.3, -0.3), "lower clip of each action u (via-point shift) [rad]; sets the action count"
+    )
+    action_high: tuple[float, ...] = setting((0.3, 0.3), "upper clip of each action u [rad]")
+
+    def __post_init__(self) -> None:
+        coerce_fields(self)
+        self._check_state_grid()
+        self._check_actions()
+        self._check_metrics()
+        self._check_rfwr()
+        self._check_rates()
+
+    @property
+    def n_actions(self) -> int:
+        """Number of action components, the length of ``action_low``."""
+        return len(self.action_low)
+
+    @property
+    def discount_per_step(self) -> float:
+        """γ per walker tick: ``discount_per_second ** CONTROL_PERIOD_S``."""
+        return self.discount_per_second**CONTROL_PERIOD_S
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> LearnerConfig:
+        """Build from a mapping of field names (a TOML ``[learner]`` table); unknown keys fail."""
+        reject_unknown(cls, data)
+        return cls(**data)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as plain TOML-able data (lists for tuples); inverse of :meth:`from_dict`."""
+        return {f.name: to_plain(getattr(self, f.name)) for f in dataclasses.fields(self)}
+
+    def _check_state_grid(self) -> None:
+        for name in ("state_low", "state_high", "grid_counts"):
+            value = getattr(self, name)
+            require(len(value) == STATE_DIM, name, value, f"{STATE_DIM} values, one per (d, ḋ)")
+        for name in ("state_low", "state_high"):
+            value = getattr(self, name)
+            require(all(map(math.isfinite, value)), name, value, "finite numbers")
+        require(
+            all(lo < hi for lo, hi in zip(self.state_low, self.state_high, strict=True)),
+            "state_high",
+            self.state_high,
+            f"each value above state_low = {list(self.state_low)}",
+        )
+        require(
+            all(c >= 1 for c in self.grid_counts), "grid_counts", self.grid_counts, "counts >= 1"
+        )
+
+    def _check_metrics(self) -> None:
+        expected_lengths = {
+            "value_metric": STATE_DIM,
+            "policy_metric": STATE_DIM,
+            "map_metric": STATE_DIM + len(self.action_low),
+        }
+        for name, length in expected_lengths.items():
+            value = getattr(self, name)
+            require(
+                len(value) == length,
+                name,
+                value,
+                f"{length} values (d, ḋ" + (", then one per action)" if length > 2 else ")"),
+            )
+            require(
+                all(math.isfinite(v) and v > 0 for v in value),
+                name,
+                value,
+                "finite numbers > 0 (a positive definite diagonal metric)",
+            )
+
+    def _check_rfwr(self) -> None:
+        require(0 < self.forgetting <= 1, "forgetting", self.forgetting, "a number in (0, 1]")
+        require(0 < self.a_min < 1, "a_min", self.a_min, "a number in (0, 1)")
+        require(math.isfinite(self.p0) and self.p0 > 0, "p0", self.p0, "a finite number > 0")
+        require(
+            0 <= self.update_cutoff < 1, "update_cutoff", self.update_cutoff, "a number in [0, 1)"
+        )
+
+    def _check_rates(self) -> None:
+        for name in ("value_learning_rate", "policy_learning_rate"):
+            value = getattr(self, name)
+            require(math.isfinite(value) and value > 0, name, value, "a finite number > 0")
+        require(
+            0 < self.discount_per_second <= 1,
+            "discount_per_second",
+            self.discount_per_second,
+            "a number in (0, 1]",
+        )
+
+    def _check_actions(self) -> None:
+        require(len(self.action_low) >= 1, "action_low", self.action_low, "at least one action")
+        require(
+            len(self.action_high) == len(self.action_low),
+            "action_high",
+            self.action_high,
+            f"{len(self.action_low)} values, as many as action_low",
+        )
+        for name in ("action_low", "action_high"):
+            value = getattr(self, name)
+            require(all(map(math.isfinite, value)), name, value, "finite numbers [rad]")
+        require(
+            all(lo < hi for lo, hi in zip(self.action_low, self.action_high, strict=True)),
+            "action_high",
+            self.action_high,
+            f"each value above action_low = {list(self.action_low)}",
+        )

@@ -1,0 +1,224 @@
+"""Run configuration: presets, overrides from dicts and TOML files, validation, round trips."""
+
+import math
+import pickle
+from importlib import resources
+from pathlib import Path
+
+import pytest
+
+from pmrl import (
+    PRESETS,
+    Config,
+    ConfigError,
+    LearnerConfig,
+    LinearDecaySigma,
+    TrialConfig,
+    load_config,
+)
+from pmrl.config import preset_dict
+
+
+def test_sim_preset_is_the_paper_section_iii() -> None:
+    config = load_config("sim")
+    assert config.learner == LearnerConfig()
+    assert config.learner.value_metric == (2500.0, 90.0)
+    assert config.learner.map_metric == (2500.0, 225.0, 1600.0, 1600.0)
+    assert config.learner.grid_counts == (20, 20)
+    assert config.learner.a_min == math.exp(-0.5)
+    assert (config.learner.value_learning_rate, config.learner.policy_learning_rate) == (0.2, 0.2)
+    assert config.learner.n_actions == 2
+    assert config.schedule == LinearDecaySigma.for_sim()
+    assert config.trial == TrialConfig(n_trials=200, max_duration_s=15.0, max_steps=0)
+    assert config.walker == {
+        "period_s": 0.9,
+        "phase_reset_rad": 0.7,
+        "reward": "velocity_cost",
+        "pattern": "human",
+        "action": "hip_knee",
+    }
+
+
+def test_robot_preset_is_the_paper_section_iv() -> None:
+    config = load_config("robot")
+    assert config.learner.map_metric == (2500.0, 90.0, 1600.0)
+    assert config.learner.n_actions == 1
+    assert config.learner.policy_metric == (2500.0, 90.0)
+    assert config.schedule == LinearDecaySigma.for_robot()
+    assert config.trial.n_trials == 100
+    assert config.trial.max_steps == 30
+    assert config.trial.initial_state_machine_steps == 6
+    assert config.walker["period_s"] == 0.84
+    assert config.walker["phase_reset_rad"] == 0.3
+    assert config.walker["reward"] == "survival"
+    assert config.walker["survival_reward"] == 0.1
+    assert (config.walker["pattern"], config.walker["action"]) == ("state_machine", "knee")
+
+
+def test_presets_ship_inside_the_package() -> None:
+    for name in PRESETS:
+        assert resources.files("pmrl").joinpath("presets", f"{name}.toml").is_file()
+    with pytest.raises(ValueError, match="preset = 'walk'"):
+        load_config("walk")
+
+
+def test_walker_gets_the_learners_discount_per_tick() -> None:
+    config = load_config("sim", {"learner.discount_per_second": 0.5})
+    walker = config.walker_config
+    assert walker["discount_per_step"] == pytest.approx(0.5**0.001, rel=1e-15)
+    assert walker["discount_per_step"] ** 1000 == pytest.approx(0.5, rel=1e-12)
+    assert "discount_per_step" not in config.walker
+    with pytest.raises(ConfigError, match=r"^walker\.discount_per_step = 0\.99"):
+        load_config("sim", {"walker": {"discount_per_step": 0.99}})
+
+
+def test_dict_overrides_nested_and_dotted() -> None:
+    nested = load_config(
+        "sim", {"learner": {"policy_learning_rate": 0.1}, "trial": {"seed": 7, "n_trials": 3}}
+    )
+    dotted = load_config(
+        "sim", {"learner.policy_learning_rate": 0.1, "trial.seed": 7, "trial.n_trials": 3}
+    )
+    assert nested == dotted
+    assert nested.learner.policy_learning_rate == 0.1
+    assert nested.learner.value_learning_rate == 0.2
+    assert (nested.trial.seed, nested.trial.n_trials) == (7, 3)
+
+
+def test_toml_file_overrides(tmp_path: Path) -> None:
+    path = tmp_path / "mine.toml"
+    path.write_text(
+        "[learner]\naction_low = [-0.5, -0.4]\naction_high = [0.5, 0.4]\n"
+        "[schedule]\ndecay_trials = 80\n"
+        "[walker]\nperiod_s = 1.0\nfoot_radius_m = 0.02\n"
+    )
+    config = load_config("sim", path)
+    assert config.learner.action_low == (-0.5, -0.4)
+    assert config.schedule == LinearDecaySigma(0.1, 80, 0.01)
+    assert config.walker["period_s"] == 1.0
+    assert config.walker["foot_radius_m"] == 0.02
+    assert config.walker["reward"] == "velocity_cost"
+    assert load_config("sim", str(path)) == config
+
+
+def test_integers_are_accepted_where_floats_are_meant() -> None:
+    config = load_config("sim", {"learner.value_metric": [2500, 90]})
+    assert config.learner.value_metric == (2500.0, 90.0)
+    assert all(isinstance(v, float) for v in config.learner.value_metric)
+    assert config == load_config("sim")
+
+
+@pytest.mark.parametrize(
+    ("overrides", "path"),
+    [
+        ({"learner": {"beta": 0.2}}, "learner.beta"),
+        ({"trial.max_seconds": 3}, "trial.max_seconds"),
+        ({"optimizer": {"lr": 1}}, "optimizer"),
+        ({"learner.value_metric": [2500.0, "ninety"]}, r"learner.value_metric\[1\]"),
+        ({"learner.value_metric": 2500.0}, "learner.value_metric"),
+        ({"learner": 3}, "learner"),
+        ({"trial.n_trials": 10.5}, "trial.n_trials"),
+        ({"trial.n_trials": "200"}, "trial.n_trials"),
+        ({"trial.seed": True}, "trial.seed"),
+        ({"schedule.floor": "small"}, "schedule.floor"),
+        ({"walker": {"bad": {1, 2}}}, "walker.bad"),
+    ],
+)
+def test_unknown_or_ill_typed_fields_are_named(overrides: dict, path: str) -> None:
+    with pytest.raises(ConfigError, match=rf"^{path} = "):
+        load_config("sim", overrides)
+
+
+def test_ill_typed_field_in_a_toml_file_is_named(tmp_path: Path) -> None:
+    path = tmp_path / "bad.toml"
+    path.write_text('[trial]\nmax_steps = "thirty"\n')
+    with pytest.raises(ConfigError, match=r"^trial\.max_steps = 'thirty': expected an integer"):
+        load_config("robot", path)
+    path.write_text("[learner\n")
+    with pytest.raises(ValueError, match="bad.toml"):
+        load_config("robot", path)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "path"),
+    [
+        ({"learner.forgetting": 1.5}, "learner.forgetting"),
+        ({"learner.a_min": 1.0}, "learner.a_min"),
+        ({"learner.p0": 0.0}, "learner.p0"),
+        ({"learner.update_cutoff": -0.1}, "learner.update_cutoff"),
+        ({"learner.value_learning_rate": 0.0}, "learner.value_learning_rate"),
+        ({"learner.discount_per_second": 1.1}, "learner.discount_per_second"),
+        ({"learner.grid_counts": [20, 0]}, "learner.grid_counts"),
+        ({"learner.grid_counts": [20, 20, 20]}, "learner.grid_counts"),
+        ({"learner.state_high": [0.2, -2.0]}, "learner.state_high"),
+        ({"learner.value_metric": [2500.0, -1.0]}, "learner.value_metric"),
+        ({"learner.map_metric": [2500.0, 90.0, 1600.0]}, "learner.map_metric"),
+        ({"learner.action_high": [0.3]}, "learner.action_high"),
+        ({"learner.action_high": [0.3, -0.4]}, "learner.action_high"),
+        ({"learner.action_low": [], "learner.action_high": []}, "learner.action_low"),
+        ({"trial.n_trials": 0}, "trial.n_trials"),
+        ({"trial.max_duration_s": -1.0}, "trial.max_duration_s"),
+        ({"trial.max_duration_s": math.inf}, "trial.max_duration_s"),
+        ({"trial.max_steps": -1}, "trial.max_steps"),
+    ],
+)
+def test_out_of_range_values_are_named(overrides: dict, path: str) -> None:
+    with pytest.raises(ConfigError, match=rf"^{path} = .*: expected ") as error:
+        load_config("sim", overrides)
+    assert error.value.field == path
+
+
+def test_no_time_limit_is_allowed_with_a_step_limit() -> None:
+    config = load_config("robot", {"trial.max_duration_s": math.inf})
+    assert config.trial.max_duration_s == math.inf
+
+
+@pytest.mark.parametrize("preset", PRESETS)
+def test_resolved_config_round_trips_through_toml(preset: str, tmp_path: Path) -> None:
+    config = load_config(
+        preset, {"learner.a_min": 0.1 + 0.2, "walker.nested": {"list": [1, 2.5], "flag": True}}
+    )
+    text = config.to_toml()
+    assert Config.from_toml(text) == config
+    assert Config.from_dict(config.to_dict()) == config
+    path = tmp_path / "config.toml"
+    path.write_text(text)
+    assert load_config(preset, path) == config
+    assert pickle.loads(pickle.dumps(config)) == config
+
+
+def test_presets_files_are_complete_configs() -> None:
+    for name in PRESETS:
+        assert Config.from_dict(preset_dict(name)).to_dict() == preset_dict(name)
+
+
+def test_from_dict_requires_every_field() -> None:
+    data = load_config("sim").to_dict()
+    del data["trial"]["seed"]
+    with pytest.raises(ConfigError, match=r"^trial\.seed = None: expected a value"):
+        Config.from_dict(data)
+    data = load_config("sim").to_dict()
+    del data["schedule"]
+    with pytest.raises(ConfigError, match="^schedule = None"):
+        Config.from_dict(data)
+
+
+def test_config_sections_are_type_checked() -> None:
+    with pytest.raises(ConfigError, match="^learner = "):
+        Config(learner={"p0": 1.0})  # type: ignore[arg-type]
+
+
+def test_config_is_frozen_and_walker_is_copied() -> None:
+    walker = {"period_s": 0.9}
+    config = Config(walker=walker)
+    walker["period_s"] = 2.0
+    assert config.walker["period_s"] == 0.9
+    with pytest.raises(AttributeError):
+        config.learner = LearnerConfig()  # type: ignore[misc]
+
+
+def test_every_field_has_help_text() -> None:
+    from pmrl._fields import field_help
+
+    for section in (LearnerConfig, LinearDecaySigma, TrialConfig, Config):
+        assert all(text.strip() for text in field_help(section).values()), section
