@@ -122,6 +122,8 @@ def test_integers_are_accepted_where_floats_are_meant() -> None:
         ({"trial.seed": True}, "trial.seed"),
         ({"schedule.floor": "small"}, "schedule.floor"),
         ({"walker": {"bad": {1, 2}}}, "walker.bad"),
+        ({"walker": 3}, "walker"),
+        ({"walker.gains": [{"k": 1}]}, "walker.gains"),
     ],
 )
 def test_unknown_or_ill_typed_fields_are_named(overrides: dict, path: str) -> None:

@@ -131,7 +131,8 @@ class Config:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Config:
-        """A ``Config`` from a complete nested mapping: every section, every field present."""
+        """A ``Config`` from a complete nested mapping: every field of every section present
+        (an absent ``walker`` table is an empty one)."""
         if not isinstance(data, Mapping):
             raise ConfigError("config", data, "a table of sections")
         known = (*_SECTIONS, "walker")
@@ -150,7 +151,7 @@ class Config:
                 sections[name] = section_type.from_dict(table)
             except ConfigError as error:
                 raise error.within(name) from None
-        return cls(walker=dict(data.get("walker", {})), **sections)
+        return cls(walker=data.get("walker", {}), **sections)
 
     def to_dict(self) -> dict[str, Any]:
         """The resolved configuration as plain nested data (lists, no tuples)."""

@@ -6,6 +6,21 @@ to the knee alone and the Poincaré maps' metric to diag(2500, 90, 1600) (§IV).
 The state is x = (d, ḋ): d [m] is the horizontal distance from the stance foot to the hip, ḋ [m/s]
 its rate (Fig. 1). Actions u are via-point shifts in rad, in the walker's action order (for the
 ``sim`` preset (θ_hip^act, θ_knee^act), eq. 1-2; for ``robot`` (θ_knee^act), eq. 20).
+
+Choices the paper leaves open, with their reasons:
+
+- Discount γ: 0.8 per second of walking (``discount_per_second``). The walker discounts per
+  1 ms tick with γ_tick = 0.8^0.001 ≈ 0.999777 (eq. 15 counts t in ticks), so an option lasting
+  τ seconds is discounted by 0.8^τ: ≈ 0.90 per half cycle of the sim's T = 0.9 s, a horizon of
+  about 1/(1 − 0.9) = 10 half cycles ≈ 4.5 s. That is long enough for V to see a fall a few steps
+  ahead (a −1 penalty 2 s away still weighs 0.64) and short enough that the robot preset's
+  survival reward (0.1 per half cycle) sums to ≈ 1, the size of the fall penalty, so neither
+  swamps the other. It is set per second, not per tick or per option, so that it keeps its
+  meaning across the presets' different periods T and any change of tick.
+- Action clip ±0.3 rad (``action_low``/``action_high``): a guard so that neither exploration
+  (σ ≤ 0.11 rad) nor a diverging policy can command via-points far outside the pattern; about
+  three times the largest exploration σ. Policy targets are clipped to the same box.
+- ``p0`` = 1e4 and ``update_cutoff`` = 1e-3 are the RFWR defaults (see ``pmrl.RFWR``).
 """
 
 from __future__ import annotations
