@@ -4,7 +4,7 @@ The public API is re-exported here; the native parts live in :mod:`pmrl._core`, 
 never need to import directly.
 """
 
-from pmrl._core import __version__
+from pmrl._core import RFWR, __version__
 from pmrl._fields import ConfigError
 from pmrl.config import PRESETS, Config, TrialConfig, load_config
 from pmrl.learner import LearnStep, PoincareLearner, SectionTransition
@@ -12,6 +12,7 @@ from pmrl.learner_config import LearnerConfig
 from pmrl.schedules import LinearDecaySigma
 
 __all__ = [
+    "RFWR",
     "__version__",
     "PRESETS",
     "Config",
