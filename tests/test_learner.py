@@ -14,7 +14,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-
 from pmrl import LearnerConfig, PoincareLearner, SectionTransition
 from pmrl._core import RFWR
 
@@ -96,10 +95,11 @@ class ReferenceLearner:
     def learn(self, t: SectionTransition) -> tuple[float, np.ndarray]:
         low, high = np.array(self.c.action_low), np.array(self.c.action_high)
         v_x = self.value.predict(t.x)[0]
-        bootstrap = 0.0 if t.fell else t.discount * self.value.predict(t.x_next)[0]
-        delta = t.reward + bootstrap - v_x
+        delta = t.reward - v_x
         f = self.maps[t.section]
         if not t.fell:
+            assert t.x_next is not None
+            delta += t.discount * self.value.predict(t.x_next)[0]
             f.update(np.concatenate([t.x, t.u]), t.x_next)
         self.value.update(t.x, np.array([v_x + self.c.value_learning_rate * delta]))
         a = np.clip(self.policy.predict(t.x), low, high)

@@ -4,7 +4,6 @@ import copy
 import pickle
 
 import pytest
-
 from pmrl import ConfigError, LinearDecaySigma
 
 

@@ -38,7 +38,7 @@ def _vector(name: str, value: ArrayLike, length: int) -> NDArray[np.float64]:
     return array
 
 
-@dataclasses.dataclass(frozen=True, eq=False)
+@dataclasses.dataclass(frozen=True, eq=False, init=False)
 class SectionTransition:
     """One option, from the section state ``x`` to the next section (or to a fall).
 
@@ -61,32 +61,45 @@ class SectionTransition:
     discount: float
     x_next: NDArray[np.float64] | None
     fell: bool
-    timed_out: bool = False
+    timed_out: bool
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "x", _vector("x", self.x, STATE_DIM))
-        if self.section not in (0, 1) or isinstance(self.section, bool):
-            raise ValueError(f"section = {self.section!r}: expected 0 (φ = π/2) or 1 (φ = 3π/2)")
-        object.__setattr__(self, "section", int(self.section))
-        u = np.array(self.u, dtype=np.float64)
-        if u.ndim != 1 or u.size == 0:
-            raise ValueError(f"u has shape {u.shape}: expected (n_actions,)")
-        object.__setattr__(self, "u", _vector("u", u, u.size))
-        for name in ("fell", "timed_out"):
-            if not isinstance(getattr(self, name), (bool, np.bool_)):
-                raise TypeError(f"{name} = {getattr(self, name)!r}: expected a bool")
-            object.__setattr__(self, name, bool(getattr(self, name)))
-        if not math.isfinite(self.reward):
-            raise ValueError(f"reward = {self.reward!r}: expected a finite number")
-        if not (math.isfinite(self.discount) and 0 < self.discount <= 1):
-            raise ValueError(f"discount = {self.discount!r}: expected γ^(t_T − t) in (0, 1]")
-        object.__setattr__(self, "reward", float(self.reward))
-        object.__setattr__(self, "discount", float(self.discount))
-        if self.x_next is None:
-            if not self.fell:
-                raise ValueError("x_next = None: expected the next section state unless fell")
-        else:
-            object.__setattr__(self, "x_next", _vector("x_next", self.x_next, STATE_DIM))
+    def __init__(
+        self,
+        x: ArrayLike,
+        section: int,
+        u: ArrayLike,
+        reward: float,
+        discount: float,
+        x_next: ArrayLike | None,
+        fell: bool,
+        timed_out: bool = False,
+    ) -> None:
+        if section not in (0, 1) or isinstance(section, bool):
+            raise ValueError(f"section = {section!r}: expected 0 (φ = π/2) or 1 (φ = 3π/2)")
+        action = np.array(u, dtype=np.float64)
+        if action.ndim != 1 or action.size == 0:
+            raise ValueError(f"u has shape {action.shape}: expected (n_actions,)")
+        for name, flag in (("fell", fell), ("timed_out", timed_out)):
+            if not isinstance(flag, (bool, np.bool_)):
+                raise TypeError(f"{name} = {flag!r}: expected a bool")
+        if not math.isfinite(reward):
+            raise ValueError(f"reward = {reward!r}: expected a finite number")
+        if not (math.isfinite(discount) and 0 < discount <= 1):
+            raise ValueError(f"discount = {discount!r}: expected γ^(t_T − t) in (0, 1]")
+        if x_next is None and not fell:
+            raise ValueError("x_next = None: expected the next section state unless fell")
+        fields = {
+            "x": _vector("x", x, STATE_DIM),
+            "section": int(section),
+            "u": _vector("u", action, action.size),
+            "reward": float(reward),
+            "discount": float(discount),
+            "x_next": None if x_next is None else _vector("x_next", x_next, STATE_DIM),
+            "fell": bool(fell),
+            "timed_out": bool(timed_out),
+        }
+        for name, value in fields.items():
+            object.__setattr__(self, name, value)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -213,13 +226,10 @@ class PoincareLearner:
 
         value_here = float(self._value.predict(t.x)[0])
         td_target = t.reward
-        if not t.fell:
-            assert t.x_next is not None
+        if not t.fell and t.x_next is not None:
             td_target += t.discount * float(self._value.predict(t.x_next)[0])
-        td_error = td_target - value_here
-
-        if not t.fell:
             poincare_map.update(np.concatenate([t.x, t.u]), t.x_next)
+        td_error = td_target - value_here
 
         value_target = value_here + c.value_learning_rate * td_error
         self._value.update(t.x, [value_target])

@@ -40,8 +40,7 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "wb") -> Iterator[IO[A
     fd, temp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     try:
         os.chmod(temp_name, _FILE_MODE)
-        newline = {"newline": ""} if "b" not in mode else {}
-        with os.fdopen(fd, mode, **newline) as file:
+        with os.fdopen(fd, mode, newline=None if "b" in mode else "") as file:
             yield file
             file.flush()
             os.fsync(file.fileno())

@@ -45,7 +45,7 @@ def read_curve(curve: Curve) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
         if rows and not {"trial", "return"} <= set(rows[0]):
             raise ValueError(f"{os.fspath(curve)!r}: expected CSV columns 'trial' and 'return'")
     else:
-        rows_or_values = list(curve)
+        rows_or_values: list[Any] = list(curve)
         if all(isinstance(r, Mapping) for r in rows_or_values):
             rows = rows_or_values
         else:
