@@ -18,13 +18,28 @@ from pmrl._core import (
     __version__,
     detect_via_points,
 )
+from pmrl._fields import ConfigError
+from pmrl.config import PRESETS, Config, TrialConfig, load_config
+from pmrl.learner import LearnStep, PoincareLearner, SectionTransition
+from pmrl.learner_config import LearnerConfig
+from pmrl.schedules import LinearDecaySigma
 
 __all__ = [
+    "PRESETS",
     "RFWR",
     "BipedSim",
+    "Config",
+    "ConfigError",
+    "LearnStep",
+    "LearnerConfig",
+    "LinearDecaySigma",
     "MinJerk",
     "NominalPattern",
+    "PoincareLearner",
+    "SectionTransition",
+    "TrialConfig",
     "WalkingController",
     "__version__",
     "detect_via_points",
+    "load_config",
 ]
