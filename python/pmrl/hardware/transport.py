@@ -1,0 +1,216 @@
+"""Transports: move whole frames between host and robot, over UDP or a serial line.
+
+One small interface, :class:`Transport` (``send(frame)``, ``recv(timeout_s)``, ``close()``),
+opened from a URL by :func:`open_transport`:
+
+- ``udp://HOST:PORT`` (the default): one datagram per frame. As a client the socket is
+  connected to the robot; with ``listen=True`` it is bound to ``HOST:PORT`` (port 0 picks a free
+  one, see :attr:`UdpTransport.local_url`) and replies go to the peer of the last datagram.
+- ``serial:///dev/ttyUSB0?baud=2000000`` (pyserial, ``pip install pmrl[hardware]``): a byte
+  stream, so frames are COBS-encoded and each is followed by one zero byte (see :mod:`.cobs` and
+  ``docs/protocol.md``). pyserial's own URLs work after ``serial:``, e.g. ``serial:loop://``.
+"""
+
+from __future__ import annotations
+
+import abc
+import select
+import socket
+import urllib.parse
+from typing import Any
+
+from pmrl.hardware import cobs
+
+UDP_RECEIVE_BYTES = 2048
+"""Receive buffer per datagram: larger than any valid frame, so oversized ones are seen whole
+(and rejected) instead of being cut to a plausible length."""
+
+DEFAULT_BAUD = 2_000_000
+"""Serial line rate: one SENSOR frame (156 bytes) per ms needs about 1.7 Mbaud with 8N1."""
+
+
+class Transport(abc.ABC):
+    """Sends and receives whole frames (bytes), one at a time."""
+
+    @abc.abstractmethod
+    def send(self, frame: bytes) -> None:
+        """Sends one frame. A transport with no peer yet (a listening socket) drops it."""
+
+    @abc.abstractmethod
+    def recv(self, timeout_s: float) -> bytes | None:
+        """The next received frame, waiting at most ``timeout_s`` (0: poll), or None."""
+
+    @abc.abstractmethod
+    def close(self) -> None:
+        """Releases the socket or port; further calls fail."""
+
+    def __enter__(self) -> Transport:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class UdpTransport(Transport):
+    """Frames as UDP datagrams; see the module docstring for client and listening modes."""
+
+    def __init__(self, host: str, port: int, *, listen: bool = False) -> None:
+        self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self._peer: tuple[str, int] | None = None
+        self._listen = listen
+        try:
+            if listen:
+                self._socket.bind((host, port))
+            else:
+                self._socket.connect((host, port))
+                self._peer = (host, port)
+        except OSError:
+            self._socket.close()
+            raise
+        self._socket.setblocking(False)
+
+    @property
+    def local_url(self) -> str:
+        """``udp://HOST:PORT`` of the bound local address (the actual port when 0 was asked)."""
+        host, port = self._socket.getsockname()[:2]
+        return f"udp://{host}:{port}"
+
+    @property
+    def peer(self) -> tuple[str, int] | None:
+        """Where frames are sent: the robot, or for a listener the last sender."""
+        return self._peer
+
+    def send(self, frame: bytes) -> None:
+        try:
+            if not self._listen:
+                self._socket.send(frame)
+            elif self._peer is not None:
+                self._socket.sendto(frame, self._peer)
+        except (BlockingIOError, ConnectionRefusedError):
+            # UDP gives no delivery promise: a full buffer or an ICMP "port unreachable" from an
+            # earlier datagram is a lost frame, which the watchdogs on both sides handle.
+            pass
+
+    def recv(self, timeout_s: float) -> bytes | None:
+        while True:
+            try:
+                data, sender = self._socket.recvfrom(UDP_RECEIVE_BYTES)
+            except BlockingIOError:
+                if timeout_s <= 0:
+                    return None
+                ready, _, _ = select.select([self._socket], [], [], timeout_s)
+                if not ready:
+                    return None
+                timeout_s = 0.0
+                continue
+            except ConnectionRefusedError:
+                continue
+            if self._listen:
+                self._peer = sender
+            return data
+
+    def close(self) -> None:
+        self._socket.close()
+
+
+class SerialTransport(Transport):
+    """COBS-framed frames over a serial port (pyserial)."""
+
+    def __init__(self, port: str, baud: int = DEFAULT_BAUD) -> None:
+        try:
+            import serial
+        except ImportError:
+            raise ImportError(
+                "serial transport needs pyserial: pip install 'pmrl[hardware]'"
+            ) from None
+        self._port: Any = serial.serial_for_url(port, baudrate=baud, timeout=0)
+        self._buffer = bytearray()
+        self.framing_errors = 0
+        """Chunks between delimiters that were not valid COBS (line noise), dropped."""
+
+    def send(self, frame: bytes) -> None:
+        self._port.write(cobs.encode(frame) + b"\x00")
+
+    def recv(self, timeout_s: float) -> bytes | None:
+        self._port.timeout = 0
+        while True:
+            frame = self._next_buffered()
+            if frame is not None:
+                return frame
+            waiting = self._port.in_waiting
+            if waiting:
+                self._buffer += self._port.read(waiting)
+                continue
+            if timeout_s <= 0:
+                return None
+            self._port.timeout = timeout_s
+            chunk = self._port.read(1)
+            self._port.timeout = 0
+            if not chunk:
+                return None
+            self._buffer += chunk
+            timeout_s = 0.0
+
+    def _next_buffered(self) -> bytes | None:
+        while True:
+            end = self._buffer.find(0)
+            if end < 0:
+                return None
+            chunk = bytes(self._buffer[:end])
+            del self._buffer[: end + 1]
+            if not chunk:
+                continue
+            try:
+                return cobs.decode(chunk)
+            except ValueError:
+                self.framing_errors += 1
+
+    def close(self) -> None:
+        self._port.close()
+
+
+def parse_url(url: str) -> tuple[str, dict[str, Any]]:
+    """``(scheme, arguments)`` of a transport URL, the arguments for the transport's class.
+
+    >>> parse_url("udp://127.0.0.1:9000")
+    ('udp', {'host': '127.0.0.1', 'port': 9000})
+    >>> parse_url("serial:///dev/ttyACM0?baud=1000000")
+    ('serial', {'port': '/dev/ttyACM0', 'baud': 1000000})
+    """
+    if not isinstance(url, str):
+        raise TypeError(f"url = {url!r}: expected a string such as 'udp://127.0.0.1:9000'")
+    scheme, _, rest = url.partition(":")
+    if scheme == "udp":
+        parts = urllib.parse.urlsplit(url)
+        try:
+            port = parts.port
+        except ValueError:
+            port = None
+        if not parts.hostname or port is None or parts.path not in ("", "/") or parts.query:
+            raise ValueError(f"url = {url!r}: expected udp://HOST:PORT with a port in [0, 65535]")
+        return "udp", {"host": parts.hostname, "port": port}
+    if scheme == "serial":
+        path, _, query = rest.partition("?")
+        port = path[2:] if path.startswith("//") else path
+        options = urllib.parse.parse_qs(query, strict_parsing=bool(query))
+        unknown = sorted(set(options) - {"baud"})
+        if not port or unknown:
+            raise ValueError(
+                f"url = {url!r}: expected serial://PORT[?baud=N] (unknown options {unknown})"
+            )
+        baud = DEFAULT_BAUD
+        if "baud" in options:
+            text = options["baud"][-1]
+            if not text.isdigit() or int(text) <= 0:
+                raise ValueError(f"url = {url!r}: baud = {text!r}, expected a positive integer")
+            baud = int(text)
+        return "serial", {"port": port, "baud": baud}
+    raise ValueError(f"url = {url!r}: expected a udp:// or serial:// URL")
+
+
+def open_transport(url: str, *, listen: bool = False) -> Transport:
+    """The transport for ``url`` (see :func:`parse_url`); ``listen`` binds a UDP server."""
+    scheme, arguments = parse_url(url)
+    if scheme == "udp":
+        return UdpTransport(arguments["host"], arguments["port"], listen=listen)
+    return SerialTransport(arguments["port"], arguments["baud"])

@@ -1,0 +1,40 @@
+"""Helpers shared by the hardware tests: sample frames and a simulated-robot subprocess."""
+
+from __future__ import annotations
+
+import contextlib
+import subprocess
+import sys
+from collections.abc import Iterator
+
+from pmrl.hardware.protocol import RobotStatus, SensorFrame
+
+SIM_ROBOT_WALL_LIMIT_S = "120"
+"""Every simulated robot a test starts exits by itself after this long, whatever happens."""
+
+
+def sample_sensor_frame(seq: int = 1) -> SensorFrame:
+    """A SENSOR frame with distinct values in every field."""
+    return SensorFrame(
+        seq, 1000 * seq, (0.1, 0.2, 0.3, 0.4), (1.0, 2.0, 3.0, 4.0), (True, False),
+        (0.05 * seq, 0.5), (0.3, 0.0), (0.5, 0.6, 0.7, 0.8), seq, RobotStatus.ARMED,
+    )
+
+
+@contextlib.contextmanager
+def sim_robot(*args: str) -> Iterator[tuple[str, subprocess.Popen[str]]]:
+    """Starts ``pmrl sim-robot`` on an ephemeral loopback port with ``args``; yields its URL
+    and process, and kills it on exit."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "pmrl", "sim-robot", "--listen", "udp://127.0.0.1:0",
+         "--exit-after-s", SIM_ROBOT_WALL_LIMIT_S, *args],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    try:
+        assert process.stdout is not None
+        line = process.stdout.readline().split()
+        assert line[:1] == ["listening"], (line, process.stderr.read() if process.stderr else "")
+        yield line[1], process
+    finally:
+        process.kill()
+        process.wait(timeout=10)
