@@ -7,10 +7,22 @@ import subprocess
 import sys
 from collections.abc import Iterator
 
+from pmrl.hardware import NetworkRobot, SensorWatchdog
 from pmrl.hardware.protocol import RobotStatus, SensorFrame
 
 SIM_ROBOT_WALL_LIMIT_S = "120"
 """Every simulated robot a test starts exits by itself after this long, whatever happens."""
+
+
+LOCKSTEP = ("--lockstep", "--watchdog-ms", "2000")
+"""Lock-step with a robot watchdog far above any pause of a loaded test machine."""
+
+
+def lockstep_robot(url: str, **options) -> NetworkRobot:
+    """A driver for a lock-step robot. Lock-step time stands still between frames, so nothing
+    is urgent: the stale limit is 2 s, not 20 ms, so that a pause of the test process (garbage
+    collection, a busy shared machine) is not taken for a dead link."""
+    return NetworkRobot(url, watchdog=SensorWatchdog(stale_after_s=2.0), **options)
 
 
 def sample_sensor_frame(seq: int = 1) -> SensorFrame:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 
+from pmrl.hardware.cli_sim_robot import add_sim_robot_parser, run_sim_robot_command
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with one sub-command per job."""
@@ -17,6 +19,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--samples", type=int, default=20_000, help="training samples")
     demo.add_argument("--seed", type=int, default=0, help="seed of the samples and noise")
+    add_sim_robot_parser(commands)
     return parser
 
 
@@ -29,4 +32,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.samples < 1:
             raise SystemExit("pmrl demo: --samples must be >= 1")
         run_demo(samples=args.samples, seed=args.seed)
+    elif args.command == "sim-robot":
+        run_sim_robot_command(args)
     return 0

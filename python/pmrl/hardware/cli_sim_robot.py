@@ -1,0 +1,67 @@
+"""``pmrl sim-robot``: the simulated robot as its own process (argument parsing only)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+
+def add_sim_robot_parser(commands: argparse._SubParsersAction) -> None:
+    """Adds the ``sim-robot`` sub-command to ``commands``."""
+    parser = commands.add_parser(
+        "sim-robot",
+        help="serve the simulated biped over the wire protocol (as robot firmware would)",
+    )
+    parser.add_argument("--listen", default="udp://127.0.0.1:9000",
+                        help="where to listen: udp://HOST:PORT (port 0: any free port)")
+    parser.add_argument("--lockstep", action="store_true",
+                        help="advance one 1 ms tick per TORQUE frame instead of per wall-clock ms")
+    parser.add_argument("--watchdog-ms", type=float, default=20.0,
+                        help="zero torques and latch after this long without a command [ms]")
+    parser.add_argument("--torque-limit", type=float, default=8.0,
+                        help="the robot's own torque clip [N·m]")
+    parser.add_argument("--hanging", action="store_true",
+                        help="pin the hip in the air (a robot on a stand): it never falls")
+    parser.add_argument("--exit-after-s", type=float, default=math.inf,
+                        help="stop serving after this much wall clock [s] (default: never)")
+    faults = parser.add_argument_group("fault injection")
+    faults.add_argument("--latency-ms", type=float, default=0.0, help="delay of sent frames [ms]")
+    faults.add_argument("--jitter-ms", type=float, default=0.0,
+                        help="extra uniform delay in [0, jitter] per sent frame [ms]")
+    faults.add_argument("--loss", type=float, default=0.0, help="frame loss probability, each way")
+    faults.add_argument("--duplicate", type=float, default=0.0,
+                        help="probability a sent frame goes out twice")
+    faults.add_argument("--reorder", type=float, default=0.0,
+                        help="probability a sent frame is swapped with the next")
+    faults.add_argument("--corrupt", type=float, default=0.0,
+                        help="probability one byte of a frame is changed, each way")
+    faults.add_argument("--sensor-noise", type=float, default=0.0,
+                        help="σ of sensor noise [rad, m]; 10 σ on rates")
+    faults.add_argument("--drop-link-after-s", type=float, default=math.inf,
+                        help="robot time after which the link goes dead [s]")
+    faults.add_argument("--die-after-s", type=float, default=math.inf,
+                        help="robot time after which the process exits at once [s]")
+    faults.add_argument("--fault-seed", type=int, default=0, help="seed of the fault generator")
+
+
+def run_sim_robot_command(args: argparse.Namespace) -> None:
+    """Runs ``pmrl sim-robot`` with parsed ``args``; bad values exit with a message."""
+    from pmrl.hardware.faults import FaultConfig
+    from pmrl.hardware.sim_robot import SimRobotConfig, run_sim_robot
+
+    try:
+        faults = FaultConfig(
+            latency_s=args.latency_ms / 1e3, jitter_s=args.jitter_ms / 1e3, loss=args.loss,
+            duplicate=args.duplicate, reorder=args.reorder, corrupt=args.corrupt,
+            sensor_noise=args.sensor_noise, drop_link_after_s=args.drop_link_after_s,
+            die_after_s=args.die_after_s, seed=args.fault_seed,
+        )
+        config = SimRobotConfig(
+            lockstep=args.lockstep, watchdog_s=args.watchdog_ms / 1e3,
+            torque_limit_n_m=args.torque_limit, hanging=args.hanging, faults=faults,
+        )
+        run_sim_robot(args.listen, config, max_wall_s=args.exit_after_s)
+    except (ValueError, OSError) as error:
+        raise SystemExit(f"pmrl sim-robot: {error}") from None
+    except KeyboardInterrupt:
+        pass

@@ -1,0 +1,257 @@
+"""The simulated robot: the Rapier biped (:class:`pmrl.BipedSim`) behind the wire protocol,
+behaving as the robot's firmware must (``docs/protocol.md``, "Robot behaviour").
+
+Run it as its own process with ``pmrl sim-robot --listen udp://127.0.0.1:PORT``. Two clocks:
+
+- real time: one control tick per millisecond of wall clock; each tick applies the newest
+  TORQUE received before it, steps the plant 1 ms and streams a SENSOR frame to the host;
+- lock-step (``--lockstep``): each TORQUE frame makes exactly one tick, answered by one SENSOR
+  frame, so a test runs as fast as host and robot can exchange frames.
+
+Both keep the firmware's watchdog on the wall clock: armed and no TORQUE for ``watchdog_s``
+(20 ms by default) → zero torques, disarmed, WATCHDOG_TRIPPED latched until the next ARM. After
+start and after RESET the robot is *held* at its initial posture (the operator holds it):
+physics starts at ARM. Faults of :class:`~pmrl.hardware.faults.FaultConfig` are applied on the
+link and the sensors.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+from pmrl._core import BipedSim
+from pmrl.hardware.faults import FaultConfig, FaultyLink
+from pmrl.hardware.protocol import (
+    NO_COMMAND,
+    Ack,
+    AckResult,
+    ControlCommand,
+    FrameDecoder,
+    MessageType,
+    RobotStatus,
+    SensorFrame,
+    TorqueCommand,
+    encode,
+)
+from pmrl.hardware.robot import CONTROL_PERIOD_S
+from pmrl.hardware.transport import Transport
+
+WATCHDOG_S = 0.02
+"""Robot-side watchdog timeout, s: the issue's 20 ms (20 missed commands at 1 kHz)."""
+
+ROBOT_TORQUE_LIMIT_N_M = 8.0
+"""The firmware's own torque clip, N·m: a second line behind the host's limits."""
+
+CRASH_EXIT_CODE = 3
+"""Exit status of an injected process death."""
+
+_ZERO = (0.0, 0.0, 0.0, 0.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class SimRobotConfig:
+    """Settings of the simulated robot."""
+
+    lockstep: bool = False
+    """Advance one tick per TORQUE frame instead of per wall-clock millisecond."""
+    watchdog_s: float = WATCHDOG_S
+    """Zero torques and latch when no TORQUE arrives for this long while armed, s."""
+    torque_limit_n_m: float = ROBOT_TORQUE_LIMIT_N_M
+    """The robot's own clip of every commanded torque, N·m."""
+    plant_params: dict[str, float] = dataclasses.field(default_factory=dict)
+    """Overrides of :attr:`pmrl.BipedSim.params`."""
+    initial_state: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    """``(q, qd)`` of the initial posture, or None for BipedSim's default standing state."""
+    hanging: bool = False
+    """Pin the hip in the air, legs free (a robot on a stand): it never falls."""
+    faults: FaultConfig = dataclasses.field(default_factory=FaultConfig)
+
+    def __post_init__(self) -> None:
+        for name in ("watchdog_s", "torque_limit_n_m"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} = {value!r}: expected a finite value > 0")
+
+
+class SimRobot:
+    """The firmware's state machine around a :class:`pmrl.BipedSim`, on one transport."""
+
+    def __init__(self, transport: Transport, config: SimRobotConfig | None = None) -> None:
+        self.config = config if config is not None else SimRobotConfig()
+        self.link = FaultyLink(transport, self.config.faults)
+        self.plant = BipedSim(self.config.plant_params or None, hanging=self.config.hanging)
+        self.decoder = FrameDecoder()
+        self.status = RobotStatus.NONE
+        self.held = True
+        self.ticks = 0
+        self.applied: tuple[float, ...] = _ZERO
+        self.command_seq = NO_COMMAND
+        self.last_command_s = 0.0
+        self.overruns = 0
+        """Real-time ticks started more than one period late."""
+        self._seq = 0
+        self._noise = np.random.default_rng(self.config.faults.seed)
+        self._place_initial()
+
+    def _place_initial(self) -> None:
+        self.plant.reset()
+        if self.config.initial_state is not None:
+            q, qd = self.config.initial_state
+            self.plant.set_state(q, qd)
+        self.ticks = 0
+        self.held = True
+        self.applied = _ZERO
+        self.command_seq = NO_COMMAND
+
+    @property
+    def time_s(self) -> float:
+        """Robot time: ticks since the last RESET × 1 ms."""
+        return self.ticks * CONTROL_PERIOD_S
+
+    def serve(self, max_wall_s: float = math.inf) -> None:
+        """Runs until ``max_wall_s`` of wall clock have passed (or forever)."""
+        start = time.monotonic()
+        next_tick = start
+        while True:
+            now = time.monotonic()
+            if now - start >= max_wall_s:
+                return
+            self._check_watchdog(now)
+            if not self.config.lockstep and now >= next_tick:
+                self._tick()
+                self._send_sensor(now)
+                next_tick += CONTROL_PERIOD_S
+                if now - next_tick > CONTROL_PERIOD_S:
+                    self.overruns += 1
+                    next_tick = now + CONTROL_PERIOD_S
+            self.link.flush(now)
+            wake = min(self.link.next_due_s, start + max_wall_s)
+            if not self.config.lockstep:
+                wake = min(wake, next_tick)
+            if self.status & RobotStatus.ARMED:
+                wake = min(wake, self.last_command_s + self.config.watchdog_s)
+            data = self.link.recv(max(0.0, min(wake - time.monotonic(), 0.1)))
+            if data is not None:
+                self._handle(data, time.monotonic())
+
+    def _handle(self, data: bytes, now: float) -> None:
+        message = self.decoder.decode(data)
+        if isinstance(message, TorqueCommand):
+            self._on_torque(message, now)
+        elif isinstance(message, ControlCommand):
+            self._on_control(message, now)
+
+    def _on_torque(self, command: TorqueCommand, now: float) -> None:
+        if self.status & RobotStatus.ARMED:
+            limit = self.config.torque_limit_n_m
+            self.applied = tuple(max(-limit, min(limit, t)) for t in command.torques)
+            self.command_seq = command.seq
+            self.last_command_s = now
+        if self.config.lockstep:
+            self._tick()
+            self._send_sensor(now)
+
+    def _on_control(self, command: ControlCommand, now: float) -> None:
+        result = AckResult.OK
+        kind = command.kind
+        if kind is MessageType.ARM:
+            if self.status & (RobotStatus.ESTOPPED | RobotStatus.FAULT):
+                result = AckResult.REFUSED
+            else:
+                self.status = RobotStatus.ARMED
+                self.held = False
+                self.last_command_s = now
+        elif kind is MessageType.DISARM:
+            self._disarm(RobotStatus.NONE)
+        elif kind is MessageType.ESTOP:
+            self._disarm(RobotStatus.ESTOPPED)
+        elif kind is MessageType.RESET:
+            self.status = RobotStatus.NONE
+            self._place_initial()
+        if self.config.lockstep:
+            # Before the ACK, so that a host holding the ACK holds the new state's frame too.
+            self._send_sensor(now)
+        ack = Ack(self._next_seq(), self._timestamp_us(), command.seq, kind, result, self.status)
+        self.link.send(encode(ack), now)
+
+    def _disarm(self, latch: RobotStatus) -> None:
+        self.status = (self.status & ~RobotStatus.ARMED) | latch
+        self.applied = _ZERO
+
+    def _check_watchdog(self, now: float) -> None:
+        if self.status & RobotStatus.ARMED and now - self.last_command_s > self.config.watchdog_s:
+            self._disarm(RobotStatus.WATCHDOG_TRIPPED)
+
+    def _tick(self) -> None:
+        faults = self.config.faults
+        if self.time_s >= faults.die_after_s:
+            sys.stdout.flush()
+            os._exit(CRASH_EXIT_CODE)
+        if self.time_s >= faults.drop_link_after_s:
+            self.link.dead = True
+        if self.held:
+            return
+        try:
+            self.plant.step(self.applied)
+        except (ValueError, RuntimeError):
+            # A torque the plant refuses or a diverged step: a board would report a driver fault.
+            self._disarm(RobotStatus.FAULT)
+            self.held = True
+            return
+        self.ticks += 1
+
+    def _send_sensor(self, now: float) -> None:
+        self.link.send(encode(self.sense()), now)
+
+    def sense(self) -> SensorFrame:
+        """The SENSOR frame of the current state (with the configured sensor noise)."""
+        q, qd = self.plant.state()
+        sigma = self.config.faults.sensor_noise
+        if sigma > 0:
+            q = q + self._noise.normal(0.0, sigma, q.shape)
+            qd = qd + self._noise.normal(0.0, 10.0 * sigma, qd.shape)
+        position = q.tolist()
+        velocity = qd.tolist()
+        left, right = self.plant.foot_contacts()
+        return SensorFrame(
+            seq=self._next_seq(),
+            timestamp_us=self._timestamp_us(),
+            joint_angles=tuple(position[2:6]),  # type: ignore[arg-type]
+            joint_velocities=tuple(velocity[2:6]),  # type: ignore[arg-type]
+            foot_contact=(left, right),
+            hip_position=(position[0], position[1]),
+            hip_velocity=(velocity[0], velocity[1]),
+            applied_torques=self.applied,  # type: ignore[arg-type]
+            command_seq=self.command_seq,
+            status=self.status,
+        )
+
+    def _timestamp_us(self) -> int:
+        return self.ticks * 1000
+
+    def _next_seq(self) -> int:
+        self._seq = (self._seq + 1) & 0xFFFF_FFFF
+        return self._seq
+
+
+def run_sim_robot(
+    listen_url: str, config: SimRobotConfig, *, max_wall_s: float = math.inf, out: Any = None
+) -> None:
+    """Serves ``config``'s simulated robot on ``listen_url`` until ``max_wall_s`` has passed,
+    after printing ``listening URL`` (with the actual port) to ``out`` (stdout by default)."""
+    from pmrl.hardware.transport import UdpTransport, open_transport
+
+    transport = open_transport(listen_url, listen=True)
+    try:
+        url = transport.local_url if isinstance(transport, UdpTransport) else listen_url
+        print(f"listening {url}", file=out or sys.stdout, flush=True)
+        SimRobot(transport, config).serve(max_wall_s)
+    finally:
+        transport.close()

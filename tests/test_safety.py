@@ -1,0 +1,244 @@
+"""Safety, over real sockets: both watchdogs, a killed host, a killed or cut-off robot, torque
+clipping, joint limits, fall detection and the zero-torque `finally` of the host loop."""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from tests_support import LOCKSTEP, lockstep_robot, sample_sensor_frame, sim_robot
+
+import pmrl
+from pmrl.hardware import HostLoop, NetworkRobot, RobotLimits, SafetyTrip, SensorWatchdog
+from pmrl.hardware.protocol import (
+    ControlCommand,
+    FrameDecoder,
+    MessageType,
+    RobotStatus,
+    SensorFrame,
+    TorqueCommand,
+    encode,
+)
+from pmrl.hardware.transport import open_transport
+
+WATCHDOG_S = 0.020
+ONE = (1.0, 1.0, 1.0, 1.0)
+ZERO = (0.0, 0.0, 0.0, 0.0)
+
+
+def collect(link, decoder, seconds: float) -> list:
+    messages = []
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        data = link.recv(max(0.0, min(0.005, deadline - time.monotonic())))
+        if data is not None and (message := decoder.decode(data)) is not None:
+            messages.append((time.monotonic(), message))
+    return messages
+
+
+def test_robot_watchdog_zeroes_torques_when_commands_stop():
+    # 60 ms rather than the default 20 ms: this test's own sending must never pause that long,
+    # which a shared 2-core machine does not promise for 20 ms.
+    timeout_s = 0.060
+    with sim_robot("--hanging", "--watchdog-ms", "60") as (url, _), open_transport(url) as link:
+        decoder = FrameDecoder()
+        link.send(encode(ControlCommand(MessageType.ARM, 1, 0)))
+        seq = 1
+        received = []
+        for _ in range(60):
+            seq += 1
+            link.send(encode(TorqueCommand(seq, 0, ONE)))
+            received += collect(link, decoder, 0.001)
+        stopped_at = time.monotonic()
+        received += collect(link, decoder, 0.25)
+    frames = [(t, m) for t, m in received if isinstance(m, SensorFrame)]
+    applied_last = next(m for _, m in frames if m.command_seq == seq)
+    assert applied_last.applied_torques == ONE
+    t_zero, first_zero = next(
+        (t, m) for t, m in frames if m.seq > applied_last.seq and m.applied_torques == ZERO
+    )
+    assert first_zero.status == RobotStatus.WATCHDOG_TRIPPED  # disarmed, latched
+    # Never before the timeout (host wall clock), and within it plus two ticks (robot clock).
+    assert t_zero - stopped_at >= timeout_s - 0.002
+    assert (first_zero.timestamp_us - applied_last.timestamp_us) * 1e-6 <= timeout_s + 0.002
+    assert all(m.applied_torques == ZERO for t, m in frames if t >= t_zero)
+
+
+HOST_SCRIPT = """
+import sys, pmrl
+from pmrl.hardware import HostLoop, NetworkRobot, SensorWatchdog
+robot = NetworkRobot(sys.argv[1], watchdog=SensorWatchdog(stale_after_s=0.5, max_gap_s=0.5))
+robot.connect()
+robot.arm()
+print("running", flush=True)
+HostLoop(robot, pmrl.WalkingController(), fall_detector=None).run(60_000, max_wall_s=30)
+"""
+
+
+def test_killing_the_host_trips_the_robot_watchdog(tmp_path: Path):
+    script = tmp_path / "host.py"
+    script.write_text(HOST_SCRIPT)
+    with sim_robot("--hanging", "--watchdog-ms", "20") as (url, _):
+        host = subprocess.Popen([sys.executable, str(script), url], stdout=subprocess.PIPE,
+                                text=True)
+        try:
+            assert host.stdout is not None and host.stdout.readline().strip() == "running"
+            time.sleep(0.3)
+            host.send_signal(signal.SIGKILL)
+            killed_at = time.monotonic()
+            host.wait(timeout=10)
+        finally:
+            host.kill()
+        decoder = FrameDecoder()
+        with open_transport(url) as link:
+            tripped_at = None
+            for seq in range(1, 200):
+                link.send(encode(ControlCommand(MessageType.HELLO, seq, 0)))
+                for t, message in collect(link, decoder, 0.002):
+                    status = getattr(message, "status", RobotStatus.NONE)
+                    if tripped_at is None and status & RobotStatus.WATCHDOG_TRIPPED:
+                        tripped_at, tripped = t, message
+                if tripped_at is not None:
+                    break
+            later = [m for _, m in collect(link, decoder, 0.05) if isinstance(m, SensorFrame)]
+    assert tripped_at is not None and not tripped.status & RobotStatus.ARMED
+    assert tripped_at - killed_at <= WATCHDOG_S + 0.1  # the process's end plus scheduling
+    assert later and all(m.applied_torques == ZERO for m in later)
+
+
+def test_a_robot_dying_mid_trial_disarms_the_host_within_its_stale_limit():
+    watchdog = SensorWatchdog(stale_after_s=0.1, max_gap_s=0.1)
+    # The robot's own watchdog is set longer than the host's stale limit, so that only the host
+    # side is under test (on a loaded machine a 20 ms stall would trip the robot first).
+    with sim_robot("--hanging", "--die-after-s", "0.4", "--watchdog-ms", "500") as (url, process):
+        robot = NetworkRobot(url, watchdog=watchdog)
+        robot.connect()
+        robot.arm()
+        loop = HostLoop(robot, pmrl.WalkingController(), fall_detector=None)
+        records = []
+        with pytest.raises(SafetyTrip, match="no fresh sensor frame") as trip:
+            loop.run(10_000, max_wall_s=20, on_tick=records.append)
+        assert process.wait(timeout=10) == 3
+        robot.disconnect()
+    assert records[-1].frame.time_s >= 0.35
+    assert robot.tripped_at_s is not None
+    assert robot.tripped_at_s - records[-1].frame.received_s <= watchdog.stale_after_s + 0.05
+    assert not robot.armed and robot.trip_reason == trip.value.reason
+
+
+def test_a_dropped_link_disarms_the_host():
+    with sim_robot("--hanging", "--drop-link-after-s", "0.3", "--watchdog-ms", "500") as (url, _):
+        with NetworkRobot(url, watchdog=SensorWatchdog(stale_after_s=0.1, max_gap_s=0.1)) as robot:
+            robot.arm()
+            loop = HostLoop(robot, pmrl.WalkingController(), fall_detector=None)
+            with pytest.raises(SafetyTrip, match="no fresh sensor frame"):
+                loop.run(10_000, max_wall_s=20)
+            assert not robot.armed
+
+
+def test_torque_above_the_limit_is_clipped_and_reported(caplog):
+    limits = RobotLimits(torque_limit_n_m=(8.0, 8.0, 3.0, 3.0))
+    with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url, limits=limits) as robot:
+        robot.arm()
+        robot.read()
+        with caplog.at_level(logging.WARNING, logger="pmrl.hardware"):
+            sent = robot.send([20.0, -20.0, 2.5, -3.5])
+        assert sent == (8.0, -8.0, 2.5, -3.0)
+        assert robot.clipped_commands == 1 and "clipped" in caplog.text
+        assert robot.read().applied_torques == sent
+        assert robot.send([1.0, -1.0, 0.5, 0.0]) == (1.0, -1.0, 0.5, 0.0)
+        assert robot.clipped_commands == 1
+
+
+def test_joint_limit_violation_disarms(caplog):
+    q, _ = pmrl.BipedSim().state()
+    high = [1.6, 2.4, 1.6, 2.4]
+    high[1] = float(q[3]) + 0.02
+    limits = RobotLimits(joint_angle_high_rad=tuple(high))
+    with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url, limits=limits) as robot:
+        robot.arm()
+        robot.read()
+        with pytest.raises(SafetyTrip, match="joint limit: knee_L") as trip:
+            for _ in range(2000):
+                robot.send([0.0, 3.0, 0.0, 0.0])
+                robot.read()
+        assert "joint limit" in caplog.text and robot.trip_reason == trip.value.reason
+        after = robot.read()
+        assert not after.status & RobotStatus.ARMED and after.applied_torques == ZERO
+        with pytest.raises(SafetyTrip, match="arm"):
+            robot.send([0.0, 1.0, 0.0, 0.0])
+
+
+def test_a_fall_stops_the_trial_with_zero_torques_and_disarms():
+    with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
+        robot.arm()
+        records = HostLoop(robot, pmrl.WalkingController()).run(5000, max_wall_s=60)
+        assert records[-1].fell and records[-1].frame.hip_height_m < 0.38
+        assert all(r.frame.hip_height_m >= 0.38 for r in records[:-1])
+        assert records[-1].torques == ZERO
+        after = robot.read()
+        assert after.applied_torques == ZERO and not after.status & RobotStatus.ARMED
+
+
+def test_an_exception_on_the_host_path_ends_with_zero_torques(caplog):
+    def failing(record):
+        if record.frame.timestamp_us >= 50_000:
+            raise RuntimeError("learner crashed")
+
+    with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
+        robot.arm()
+        with pytest.raises(RuntimeError, match="learner crashed"):
+            HostLoop(robot, pmrl.WalkingController()).run(5000, on_tick=failing)
+        after = robot.read()
+        assert after.applied_torques == ZERO and not after.status & RobotStatus.ARMED
+        assert "learner crashed" in caplog.text
+
+
+def test_non_finite_torque_disarms():
+    with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
+        robot.arm()
+        robot.read()
+        with pytest.raises(SafetyTrip, match="non-finite"):
+            robot.send([0.0, math.nan, 0.0, 0.0])
+        assert not robot.read().status & RobotStatus.ARMED
+
+
+def frames(*pairs):
+    return [dataclasses.replace(sample_sensor_frame(), seq=s, timestamp_us=t) for s, t in pairs]
+
+
+def test_watchdog_discards_reordered_and_duplicated_frames():
+    watchdog = SensorWatchdog()
+    stream = frames((1, 0), (3, 2000), (2, 1000), (3, 2000), (4, 3000))
+    assert [watchdog.accept(f, 0.001) for f in stream] == [True, True, False, False, True]
+    assert watchdog.out_of_order == 2
+    assert watchdog.missing_frames_s == pytest.approx(0.001)
+
+
+def test_watchdog_trips_on_a_restarted_counter_and_on_missing_frames():
+    watchdog = SensorWatchdog(max_out_of_order=3)
+    for frame in frames((100, 100_000), (1, 0), (2, 1000), (3, 2000)):
+        watchdog.accept(frame, 0.001)
+    with pytest.raises(SafetyTrip, match="4 out-of-order"):
+        watchdog.accept(frames((4, 3000))[0], 0.001)
+    gap = SensorWatchdog(max_gap_s=0.02)
+    gap.accept(frames((1, 0))[0], 0.001)
+    assert gap.accept(frames((2, 20_000))[0], 0.001)
+    with pytest.raises(SafetyTrip, match="frames missing"):
+        gap.accept(frames((3, 40_001))[0], 0.001)
+
+
+def test_limits_reject_bad_settings():
+    with pytest.raises(ValueError, match="torque_limit_n_m"):
+        RobotLimits(torque_limit_n_m=(1.0, 0.0, 1.0, 1.0))
+    with pytest.raises(ValueError, match="low < high"):
+        RobotLimits(joint_angle_low_rad=(2.0, 0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="4 finite"):
+        RobotLimits(torque_limit_n_m=(1.0, math.inf, 1.0, 1.0))

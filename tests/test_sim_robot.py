@@ -1,0 +1,173 @@
+"""The simulated robot speaks the protocol as firmware must: handshake, arm/disarm, e-stop latch,
+reset to the initial posture, lock-step ticking and every injected fault, over real sockets."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+from tests_support import LOCKSTEP, lockstep_robot, sim_robot
+
+import pmrl
+from pmrl.hardware import NetworkRobot, RobotError, RobotLimits, SensorWatchdog
+from pmrl.hardware.protocol import (
+    AckResult,
+    ControlCommand,
+    FrameDecoder,
+    MessageType,
+    RejectReason,
+    RobotStatus,
+    SensorFrame,
+    TorqueCommand,
+    encode,
+)
+from pmrl.hardware.transport import open_transport
+
+
+def test_features_are_readable_while_disconnected():
+    robot = NetworkRobot("udp://127.0.0.1:9", limits=RobotLimits(torque_limit_n_m=(1, 2, 3, 4)))
+    assert not robot.is_connected
+    features = robot.features
+    assert [j.name for j in features.joints] == ["hip_L", "knee_L", "hip_R", "knee_R"]
+    assert [j.torque_limit_n_m for j in features.joints] == [1, 2, 3, 4]
+    assert features.joints[1].angle_range_rad == (-0.4, 2.4)
+    assert features.sensors["hip_position"].startswith("m")
+    assert features.control_period_s == 0.001
+
+
+def test_connect_fails_cleanly_when_nothing_answers():
+    robot = NetworkRobot("udp://127.0.0.1:9", command_timeout_s=0.01, retries=2)
+    with pytest.raises(ConnectionError, match="does not answer"):
+        robot.connect()
+    assert not robot.is_connected
+
+
+def test_initial_frame_is_the_plant_initial_state_and_reset_restores_it():
+    sim = pmrl.BipedSim()
+    q, qd = sim.state()
+    with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
+        robot.arm()
+        first = robot.read()
+        assert first.joint_angles == tuple(q[2:6]) and first.hip_position == tuple(q[0:2])
+        assert first.joint_velocities == tuple(qd[2:6]) and first.timestamp_us == 0
+        for _ in range(50):
+            robot.send([0.5, -0.5, 0.2, 0.1])
+            frame = robot.read()
+        assert frame.timestamp_us == 50_000 and frame.joint_angles != first.joint_angles
+        assert frame.applied_torques == (0.5, -0.5, 0.2, 0.1)
+        assert robot.reset_posture()
+        after = robot.read()
+        assert after.joint_angles == first.joint_angles and after.timestamp_us == 0
+        assert not after.status & RobotStatus.ARMED
+
+
+def test_torques_are_ignored_until_armed_and_zeroed_by_disarm():
+    with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
+        robot.send([1.0, 1.0, 1.0, 1.0])
+        frame = robot.read()
+        assert frame.applied_torques == (0.0,) * 4 and frame.timestamp_us == 0  # held
+        robot.arm()
+        assert robot.read().status == RobotStatus.ARMED  # the state at ARM
+        robot.send([1.0, 1.0, 1.0, 1.0])
+        assert robot.read().applied_torques == (1.0,) * 4
+        assert robot.disarm()
+        robot.send([1.0, 1.0, 1.0, 1.0])
+        frame = robot.read()
+        assert frame.applied_torques == (0.0,) * 4 and not frame.status & RobotStatus.ARMED
+
+
+def test_estop_latches_until_reset():
+    with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
+        robot.arm()
+        assert robot.estop()
+        with pytest.raises(RobotError, match="refused ARM"):
+            robot.arm()
+        frame = robot.read()
+        assert frame.status & RobotStatus.ESTOPPED and not frame.status & RobotStatus.ARMED
+        assert robot.reset_posture()
+        robot.arm()
+        assert robot.read().status == RobotStatus.ARMED
+
+
+def test_the_robot_clips_to_its_own_limit_too():
+    wide = RobotLimits(torque_limit_n_m=(50.0,) * 4)
+    with sim_robot(*LOCKSTEP, "--torque-limit", "2.5") as (url, _):
+        with lockstep_robot(url, limits=wide) as robot:
+            robot.arm()
+            robot.read()
+            robot.send([10.0, -10.0, 1.0, 0.0])
+            assert robot.read().applied_torques == (2.5, -2.5, 1.0, 0.0)
+
+
+def raw_exchange(url: str, frames: list[bytes], wait_s: float = 0.3) -> list:
+    """Sends raw frames and collects every decoded answer for ``wait_s``."""
+    decoder = FrameDecoder()
+    answers = []
+    with open_transport(url) as link:
+        for frame in frames:
+            link.send(frame)
+        deadline = time.monotonic() + wait_s
+        while time.monotonic() < deadline:
+            data = link.recv(0.01)
+            if data is not None:
+                answers.append(decoder.decode(data))
+    return answers
+
+
+def test_the_robot_ignores_bad_frames_and_answers_good_ones():
+    good = encode(ControlCommand(MessageType.HELLO, 5, 0))
+    bad = [good[:-1] + bytes([good[-1] ^ 1]), good[:10], b"junk", good.replace(b"PM", b"PX", 1)]
+    with sim_robot(*LOCKSTEP) as (url, _):
+        answers = raw_exchange(url, [*bad, good])
+    acks = [a for a in answers if not isinstance(a, SensorFrame)]
+    assert len(acks) == 1 and acks[0].acked_seq == 5 and acks[0].result is AckResult.OK
+
+
+def test_corruption_loss_and_duplicates_are_counted_and_survived():
+    faults = ("--corrupt", "0.2", "--duplicate", "0.2", "--loss", "0.02", "--fault-seed", "4")
+    # Real time on a shared 2-core machine: generous stale limits, as this checks counting.
+    relaxed = SensorWatchdog(stale_after_s=0.3, max_gap_s=0.3)
+    with sim_robot("--watchdog-ms", "300", "--hanging", *faults) as (url, _):
+        with NetworkRobot(url, watchdog=relaxed) as robot:
+            robot.arm()
+            frames = []
+            for _ in range(400):
+                frames.append(robot.read())
+                robot.send([0.0, 0.1, 0.0, 0.1])
+            rejected = dict(robot.decoder.rejected)
+            duplicates = robot.watchdog.out_of_order
+    seqs = [f.seq for f in frames]
+    assert seqs == sorted(set(seqs))
+    assert rejected.get(RejectReason.CRC_MISMATCH, 0) > 20
+    assert duplicates > 0
+
+
+def test_sensor_noise_changes_readings_but_not_the_plant():
+    with sim_robot(*LOCKSTEP, "--sensor-noise", "0.01", "--fault-seed", "1") as (url, _):
+        with lockstep_robot(url) as robot:
+            robot.arm()
+            first = robot.read()
+    q, _ = pmrl.BipedSim().state()
+    error = np.array(first.joint_angles) - q[2:6]
+    assert 0 < np.abs(error).max() < 0.1
+
+
+def test_latency_is_injected_on_every_sent_frame():
+    with sim_robot(*LOCKSTEP, "--latency-ms", "30") as (url, _):
+        with lockstep_robot(url, command_timeout_s=0.2) as robot:
+            robot.arm()
+            robot.read(timeout_s=0.5)
+            start = time.monotonic()
+            robot.send([0.0] * 4)
+            robot.read(timeout_s=1.0)
+            assert time.monotonic() - start >= 0.03
+
+
+def test_frames_to_the_robot_decode_as_documented():
+    command = TorqueCommand(3, 10, (0.1, 0.2, 0.3, 0.4))
+    with sim_robot(*LOCKSTEP) as (url, _):
+        answers = raw_exchange(url, [encode(ControlCommand(MessageType.ARM, 2, 0)),
+                                     encode(command)])
+    sensors = [a for a in answers if isinstance(a, SensorFrame)]
+    assert sensors[-1].applied_torques == command.torques and sensors[-1].command_seq == 3
