@@ -9,12 +9,14 @@ from pmrl.hardware.robot import NetworkRobot, Robot, RobotError, RobotFeatures
 from pmrl.hardware.safety import FallDetector, RobotLimits, SafetyTrip, SensorWatchdog
 from pmrl.hardware.sim_robot import SimRobot, SimRobotConfig
 from pmrl.hardware.transport import Transport, open_transport, parse_url
+from pmrl.hardware.walker import HardwareWalker, SectionResult, TrialSettings, stance_state
 
 __all__ = [
     "FallDetector",
     "FaultConfig",
     "FrameDecoder",
     "FrameError",
+    "HardwareWalker",
     "HostLoop",
     "LoopStats",
     "NetworkRobot",
@@ -24,12 +26,15 @@ __all__ = [
     "RobotFeatures",
     "RobotLimits",
     "SafetyTrip",
+    "SectionResult",
     "SensorFrame",
     "SensorWatchdog",
     "SimRobot",
     "SimRobotConfig",
     "TickRecord",
+    "TrialSettings",
     "Transport",
     "open_transport",
     "parse_url",
+    "stance_state",
 ]

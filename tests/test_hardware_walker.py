@@ -1,0 +1,108 @@
+"""The hardware walker honours the walker seam: against the lock-step simulated robot its
+SectionResults equal, bit for bit, those of a reference loop written here on pmrl.BipedSim in
+the simulated walker's order; its stance-leg kinematics equal the plant's."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from tests_support import LOCKSTEP, lockstep_robot, sample_sensor_frame, sim_robot
+
+import pmrl
+from pmrl.hardware.walker import HardwareWalker, TrialSettings, stance_state
+
+GAMMA = 0.9995
+
+
+def reference_trial(settings: TrialSettings, actions):
+    """The simulated walker's loop (biped_sim::walker) on BipedSim: step the pending torques,
+    sense, fall check, tick, count touchdowns, pay the section; one result per option."""
+    sim = pmrl.BipedSim()
+    controller = pmrl.WalkingController()
+    pending = controller.tick(0.0, *reading(sim), 0.0)
+    results, ticks, touchdowns = [], 0, 0
+    for u in [None, *actions]:
+        if u is not None:
+            controller.set_action(0.0, u)
+        discounted, discount, total, start = 0.0, 1.0, 0.0, ticks
+        section_reward = 0.0 if u is None else settings.survival_reward
+        while True:
+            sim.step(pending)
+            ticks += 1
+            fell = sim.hip_height() < settings.fall_height_m
+            reward = 0.0
+            if fell:
+                reward += settings.fall_penalty
+            else:
+                stance = controller.stance
+                pending = controller.tick(sim.time, *reading(sim), 0.001)
+                touchdowns += controller.stance != stance
+                if controller.section_crossed is not None:
+                    reward += section_reward
+            discounted += discount * reward
+            total += reward
+            discount *= GAMMA
+            if fell or controller.section_crossed is not None:
+                break
+        x = sim.stance_state(controller.stance)
+        results.append((x, None if fell else controller.section_crossed, discounted, discount,
+                        total, ticks - start, fell, touchdowns))
+        if fell:
+            return results
+    return results
+
+
+def reading(sim):
+    q, qd = sim.state()
+    return q[2:6], qd[2:6], sim.foot_contacts(), q[0:2], qd[0:2]
+
+
+def test_hardware_walker_equals_the_reference_loop_bit_for_bit():
+    settings = TrialSettings(discount_per_step=GAMMA, action="knee", time_limit_s=30.0)
+    actions = [0.05, -0.05, 0.1, 0.0, 0.0, 0.0]
+    expected = reference_trial(settings, actions)
+    assert expected[-1][6], "the nominal pattern from standing falls within the options given"
+    with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
+        walker = HardwareWalker(robot, pmrl.WalkingController(), settings)
+        results = [walker.reset()]
+        for u in actions[: len(expected) - 1]:
+            results.append(walker.run_option([u]))
+        assert walker.done and not robot.armed
+    got = [(r.x, r.section, r.discounted_reward, r.discount, r.reward, r.ticks, r.fell, r.steps)
+           for r in results]
+    assert got == expected
+    assert results[-1].fell and results[-1].section is None and results[-1].reward < -0.9
+
+
+def test_run_option_validates_u_and_needs_a_trial():
+    with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
+        walker = HardwareWalker(robot, pmrl.WalkingController(), TrialSettings(action="knee"))
+        with pytest.raises(RuntimeError, match="reset"):
+            walker.run_option([0.0])
+        walker.reset()
+        for bad in ([0.0, 0.0], [float("nan")], []):
+            with pytest.raises(ValueError, match="u = "):
+                walker.run_option(bad)
+
+
+def test_stance_kinematics_equal_the_plants():
+    rng = np.random.default_rng(3)
+    sim = pmrl.BipedSim()
+    for _ in range(200):
+        q = np.concatenate([[rng.uniform(-1, 1), rng.uniform(0.45, 0.6)],
+                            rng.uniform(-1.0, 1.0, 4)])
+        qd = rng.uniform(-3, 3, 6)
+        sim.set_state(q, qd)
+        frame = sample_sensor_frame()
+        frame = type(frame)(**{**frame.__dict__, "joint_angles": tuple(q[2:6]),
+                               "joint_velocities": tuple(qd[2:6]),
+                               "hip_position": tuple(q[0:2]), "hip_velocity": tuple(qd[0:2])})
+        for side in ("left", "right"):
+            assert stance_state(frame, side, 0.2, 0.2) == sim.stance_state(side)
+
+
+def test_settings_are_validated():
+    for bad in ({"reward": "speed"}, {"action": "hip"}, {"discount_per_step": 0.0},
+                {"time_limit_s": 0.0}):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            TrialSettings(**bad)
