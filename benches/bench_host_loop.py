@@ -26,6 +26,8 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=20.0, help="wall-clock duration [s]")
     parser.add_argument("--jitter-ms", type=float, default=0.0, help="robot-side jitter [ms]")
     parser.add_argument("--loss", type=float, default=0.0, help="frame loss, each way")
+    parser.add_argument("--lockstep", action="store_true",
+                        help="lock-step robot: the loop's throughput instead of 1 kHz pacing")
     parser.add_argument("--watchdog-ms", type=float, default=20.0,
                         help="robot watchdog and host stale limit [ms]")
     args = parser.parse_args()
@@ -33,7 +35,7 @@ def main() -> None:
         [sys.executable, "-m", "pmrl", "sim-robot", "--listen", "udp://127.0.0.1:0", "--hanging",
          "--exit-after-s", str(args.seconds + 30), "--jitter-ms", str(args.jitter_ms),
          "--loss", str(args.loss),
-         "--watchdog-ms", str(args.watchdog_ms)],
+         "--watchdog-ms", str(args.watchdog_ms), *(["--lockstep"] if args.lockstep else [])],
         stdout=subprocess.PIPE, text=True,
     )
     try:
@@ -45,9 +47,9 @@ def main() -> None:
             robot.arm()
             loop = HostLoop(robot, pmrl.WalkingController(), fall_detector=None)
             records: list = []
+            ticks = 10**9 if args.lockstep else int(args.seconds * 1000)
             try:
-                loop.run(int(args.seconds * 1000), max_wall_s=args.seconds,
-                         on_tick=records.append)
+                loop.run(ticks, max_wall_s=args.seconds, on_tick=records.append)
             except SafetyTrip as trip:
                 print(f"STOPPED EARLY by a safety trip: {trip.reason}")
             stats = loop.stats()
@@ -56,7 +58,8 @@ def main() -> None:
         robot_process.wait()
     robot_times = np.array([r.frame.timestamp_us for r in records]) * 1e-6
     gaps = np.diff(robot_times)
-    print(f"host loop over UDP loopback, real time, {args.seconds:.0f} s "
+    mode = "lock-step" if args.lockstep else "real time"
+    print(f"host loop over UDP loopback, {mode}, {args.seconds:.0f} s "
           f"(jitter {args.jitter_ms} ms, loss {args.loss})")
     print(stats.summary())
     print(f"budget used p99     {stats.latency_p99_s / 1e-3 * 100:.1f} % of 1 ms")

@@ -77,6 +77,7 @@ def test_hardware_walker_equals_the_reference_loop_bit_for_bit():
 def test_run_option_validates_u_and_needs_a_trial():
     with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
         walker = HardwareWalker(robot, pmrl.WalkingController(), TrialSettings(action="knee"))
+        assert walker.config["action"] == "knee" and walker.action_len == 1
         with pytest.raises(RuntimeError, match="reset"):
             walker.run_option([0.0])
         walker.reset()

@@ -58,7 +58,7 @@ def test_urls_parse_and_bad_ones_are_named():
         "serial", {"port": "/dev/ttyUSB0", "baud": 115200})
     assert parse_url("serial:loop://")[1]["port"] == "loop://"
     for bad in ("udp://127.0.0.1", "udp://:9000", "udp://h:99999", "tcp://h:1", "h:1",
-                "serial:///dev/x?speed=9", "serial:///dev/x?baud=fast", "udp://h:1/path"):
+                "serial:///dev/x?speed=9", "serial:///dev/x?baud=fast", "udp://h:1/path", "serial:///dev/x?baud"):
         with pytest.raises(ValueError, match="url"):
             parse_url(bad)
     with pytest.raises(TypeError, match="url"):

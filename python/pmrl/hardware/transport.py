@@ -118,7 +118,7 @@ class SerialTransport(Transport):
 
     def __init__(self, port: str, baud: int = DEFAULT_BAUD) -> None:
         try:
-            import serial
+            import serial  # type: ignore[import-untyped]
         except ImportError:
             raise ImportError(
                 "serial transport needs pyserial: pip install 'pmrl[hardware]'"
@@ -191,10 +191,13 @@ def parse_url(url: str) -> tuple[str, dict[str, Any]]:
         return "udp", {"host": parts.hostname, "port": port}
     if scheme == "serial":
         path, _, query = rest.partition("?")
-        port = path[2:] if path.startswith("//") else path
-        options = urllib.parse.parse_qs(query, strict_parsing=bool(query))
+        device = path[2:] if path.startswith("//") else path
+        try:
+            options = urllib.parse.parse_qs(query, strict_parsing=bool(query))
+        except ValueError:
+            raise ValueError(f"url = {url!r}: expected options as ?baud=N") from None
         unknown = sorted(set(options) - {"baud"})
-        if not port or unknown:
+        if not device or unknown:
             raise ValueError(
                 f"url = {url!r}: expected serial://PORT[?baud=N] (unknown options {unknown})"
             )
@@ -204,7 +207,7 @@ def parse_url(url: str) -> tuple[str, dict[str, Any]]:
             if not text.isdigit() or int(text) <= 0:
                 raise ValueError(f"url = {url!r}: baud = {text!r}, expected a positive integer")
             baud = int(text)
-        return "serial", {"port": port, "baud": baud}
+        return "serial", {"port": device, "baud": baud}
     raise ValueError(f"url = {url!r}: expected a udp:// or serial:// URL")
 
 

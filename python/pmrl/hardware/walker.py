@@ -185,6 +185,11 @@ class HardwareWalker:
         return not self._at_section
 
     @property
+    def config(self) -> dict[str, Any]:
+        """The trial settings as a plain dict, under the simulated walker's key names."""
+        return dataclasses.asdict(self.settings)
+
+    @property
     def action_len(self) -> int:
         """Values of ``u``: 2 for "hip_knee", 1 for "knee"."""
         return ACTIONS[self.settings.action]
