@@ -9,6 +9,7 @@ from pmrl.hardware.robot import NetworkRobot, Robot, RobotError, RobotFeatures
 from pmrl.hardware.safety import FallDetector, RobotLimits, SafetyTrip, SensorWatchdog
 from pmrl.hardware.sim_robot import SimRobot, SimRobotConfig
 from pmrl.hardware.transport import Transport, open_transport, parse_url
+from pmrl.hardware.trial_log import TrialLog, read_log
 from pmrl.hardware.walker import HardwareWalker, SectionResult, TrialSettings, stance_state
 
 __all__ = [
@@ -32,9 +33,11 @@ __all__ = [
     "SimRobot",
     "SimRobotConfig",
     "TickRecord",
+    "TrialLog",
     "TrialSettings",
     "Transport",
     "open_transport",
     "parse_url",
+    "read_log",
     "stance_state",
 ]

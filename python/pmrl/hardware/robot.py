@@ -21,7 +21,7 @@ import abc
 import dataclasses
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from pmrl.hardware.protocol import (
     Ack,
@@ -194,6 +194,9 @@ class NetworkRobot(Robot):
         self._latest: SensorFrame | None = None
         self._returned_seq = -1
         self._acks: dict[int, Ack] = {}
+        self.recorder: Callable[[bytes, bytes], None] | None = None
+        """Called with (b"R", bytes) for every frame received and (b"H", bytes) for every
+        frame sent, before decoding (a :class:`~pmrl.hardware.trial_log.TrialLog`'s record)."""
         self.last_command: TorqueCommand | None = None
         """The last TORQUE frame sent (its seq is echoed in ``SensorFrame.command_seq``)."""
         self.last_command_sent_s = 0.0
@@ -286,7 +289,7 @@ class NetworkRobot(Robot):
         if transport is not None:
             # Two unacknowledged copies first: an e-stop must not wait for a lost frame's retry.
             for _ in range(2):
-                transport.send(self._control_frame(MessageType.ESTOP)[1])
+                self._transmit(transport, self._control_frame(MessageType.ESTOP)[1])
         return self._try_command(MessageType.ESTOP)
 
     def reset_posture(self) -> bool:
@@ -312,7 +315,7 @@ class NetworkRobot(Robot):
             self.disarm()
         else:
             # Already disarmed (acknowledged, or the link is gone): one more DISARM, unawaited.
-            transport.send(self._control_frame(MessageType.DISARM)[1])
+            self._transmit(transport, self._control_frame(MessageType.DISARM)[1])
 
     def _trip(self, reason: str) -> None:
         self.trip_reason = reason
@@ -337,13 +340,20 @@ class NetworkRobot(Robot):
         command = TorqueCommand(self._next_seq(), self._now_us(), torques, flags)  # type: ignore[arg-type]
         self.last_command = command
         self.last_command_sent_s = time.monotonic()
-        transport.send(encode(command))
+        self._transmit(transport, encode(command))
+
+    def _transmit(self, transport: Transport, frame: bytes) -> None:
+        if self.recorder is not None:
+            self.recorder(b"H", frame)
+        transport.send(frame)
 
     def _drain(self, transport: Transport, timeout_s: float, once: bool = False) -> None:
         while True:
             data = transport.recv(timeout_s)
             if data is None:
                 return
+            if self.recorder is not None:
+                self.recorder(b"R", data)
             message = self.decoder.decode(data, time.monotonic())
             if isinstance(message, SensorFrame):
                 try:
@@ -371,7 +381,7 @@ class NetworkRobot(Robot):
         transport = self._require_transport()
         for _ in range(self.retries):
             seq, frame = self._control_frame(kind)
-            transport.send(frame)
+            self._transmit(transport, frame)
             deadline = time.monotonic() + self.command_timeout_s
             while (remaining := deadline - time.monotonic()) > 0:
                 self._drain(transport, remaining, once=True)

@@ -24,6 +24,7 @@ from typing import Any
 from pmrl.hardware.protocol import SensorFrame
 from pmrl.hardware.robot import CONTROL_PERIOD_S, NetworkRobot
 from pmrl.hardware.safety import FALL_HEIGHT_M, LOG
+from pmrl.hardware.trial_log import TrialLog
 
 REWARDS = ("survival", "velocity_cost")
 ACTIONS = {"hip_knee": 2, "knee": 1}
@@ -163,6 +164,7 @@ class HardwareWalker:
         start_stance: str = "left",
         prepare_trial: Callable[[NetworkRobot], None] | None = None,
         on_tick: Callable[[SensorFrame, tuple[float, ...]], None] | None = None,
+        trial_log: TrialLog | None = None,
     ) -> None:
         self.robot = robot
         self.controller = controller
@@ -171,7 +173,9 @@ class HardwareWalker:
         self.start_stance = start_stance
         self.prepare_trial = prepare_trial if prepare_trial is not None else _auto_reset
         self.on_tick = on_tick
-        """Sees every frame and the torques sent in answer (the trial log)."""
+        """Sees every frame and the torques sent in answer."""
+        self.trial_log = trial_log
+        """Where each trial's raw frames go (``.log`` complete, ``.aborted`` cut short)."""
         self._time_ticks = round(self.settings.time_limit_s / CONTROL_PERIOD_S)
         self._ticks = 0
         self._touchdowns = 0
@@ -199,6 +203,19 @@ class HardwareWalker:
         ``seed`` is accepted for the walker seam; a robot's start has no drawn noise."""
         del seed
         self._at_section = False
+        if self.trial_log is not None:
+            if self.trial_log.active:
+                self.trial_log.abort("a new trial started before this one ended")
+            self.trial_log.recover()
+            self.trial_log.begin()
+            self.robot.recorder = self.trial_log.record
+        try:
+            return self._start_trial()
+        except BaseException as error:
+            self._abort_log(error)
+            raise
+
+    def _start_trial(self) -> SectionResult:
         self.prepare_trial(self.robot)
         self.controller.reset(self.start_phase, self.start_stance)
         self.robot.arm()
@@ -269,7 +286,12 @@ class HardwareWalker:
                                         timed_out=timed_out)
         except BaseException as error:
             self.robot.send_safe(f"trial aborted by {type(error).__name__}: {error}")
+            self._abort_log(error)
             raise
+
+    def _abort_log(self, error: BaseException) -> None:
+        if self.trial_log is not None and self.trial_log.active:
+            self.trial_log.abort(f"{type(error).__name__}: {error}")
 
     def _finish(
         self, frame: SensorFrame, ret: _Return, start: int, section: int | None, *, fell: bool,
@@ -281,6 +303,8 @@ class HardwareWalker:
         self._at_section = not (fell or timed_out)
         if not self._at_section:
             self.robot.send_safe("trial over: " + ("fall" if fell else "limit reached"))
+            if self.trial_log is not None and self.trial_log.active:
+                self.trial_log.end()
         return SectionResult(
             x=x, section=section, discounted_reward=ret.discounted, discount=ret.discount,
             reward=ret.undiscounted, ticks=self._ticks - start, fell=fell, timed_out=timed_out,
