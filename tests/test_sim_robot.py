@@ -3,6 +3,8 @@ reset to the initial posture, lock-step ticking and every injected fault, over r
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -171,3 +173,12 @@ def test_frames_to_the_robot_decode_as_documented():
                                      encode(command)])
     sensors = [a for a in answers if isinstance(a, SensorFrame)]
     assert sensors[-1].applied_torques == command.torques and sensors[-1].command_seq == 3
+
+
+def test_the_cli_rejects_bad_fault_settings_by_name():
+    result = subprocess.run(
+        [sys.executable, "-m", "pmrl", "sim-robot", "--listen", "udp://127.0.0.1:0",
+         "--loss", "2", "--exit-after-s", "5"],
+        capture_output=True, text=True, timeout=60,
+    )
+    assert result.returncode != 0 and "loss = 2.0" in result.stderr

@@ -52,7 +52,7 @@ def test_a_complete_trial_logs_every_frame_both_ways(tmp_path: Path):
     assert times == sorted(times)
 
 
-def test_a_trip_mid_trial_marks_the_log_aborted_with_its_reason(tmp_path: Path):
+def test_a_robot_dying_mid_trial_aborts_its_log_and_the_next_trial_resumes(tmp_path: Path):
     log = TrialLog(tmp_path)
     watchdog = SensorWatchdog(stale_after_s=0.1, max_gap_s=0.1)
     settings = TrialSettings(action="knee", time_limit_s=100.0)
@@ -68,6 +68,12 @@ def test_a_trip_mid_trial_marks_the_log_aborted_with_its_reason(tmp_path: Path):
     assert aborted.name == "trial-00001.aborted"
     *_, (direction, _, reason) = read_log(aborted)
     assert direction == b"A" and b"no fresh sensor frame" in reason
+    # The robot is back (restarted): reconnect and the next trial runs and is logged as such.
+    with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
+        walker = HardwareWalker(robot, pmrl.WalkingController(), settings, trial_log=log)
+        assert run_to_fall(walker)[-1].fell
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "trial-00001.aborted", "trial-00002.log"]
 
 
 HOST = """
