@@ -43,31 +43,33 @@ def collect(link, decoder, seconds: float) -> list:
     return messages
 
 
+def watchdog_episode(link, decoder, seq: int):
+    """ARM, one TORQUE, then silence: the frames after it, or None if the command was never
+    applied (this process paused between the two sends: the robot rightly tripped first)."""
+    link.send(encode(ControlCommand(MessageType.ARM, seq, 0)))
+    link.send(encode(TorqueCommand(seq + 1, 0, ONE)))
+    stopped_at = time.monotonic()
+    frames = [(t, m) for t, m in collect(link, decoder, 0.3) if isinstance(m, SensorFrame)]
+    applied = [m for _, m in frames if m.command_seq == seq + 1 and m.applied_torques == ONE]
+    return (stopped_at, frames, applied[0]) if applied else None
+
+
 def test_robot_watchdog_zeroes_torques_when_commands_stop():
-    # 60 ms rather than the default 20 ms: this test's own sending must never pause that long,
-    # which a shared 2-core machine does not promise for 20 ms.
     timeout_s = 0.060
     with sim_robot("--hanging", "--watchdog-ms", "60") as (url, _), open_transport(url) as link:
         decoder = FrameDecoder()
-        link.send(encode(ControlCommand(MessageType.ARM, 1, 0)))
-        seq = 1
-        received = []
-        for _ in range(60):
-            seq += 1
-            link.send(encode(TorqueCommand(seq, 0, ONE)))
-            received += collect(link, decoder, 0.001)
-        stopped_at = time.monotonic()
-        received += collect(link, decoder, 0.25)
-    frames = [(t, m) for t, m in received if isinstance(m, SensorFrame)]
-    applied_last = next(m for _, m in frames if m.command_seq == seq)
-    assert applied_last.applied_torques == ONE
+        episodes = (watchdog_episode(link, decoder, 10 * i) for i in range(1, 4))
+        stopped_at, frames, applied_first = next(e for e in episodes if e is not None)
     t_zero, first_zero = next(
-        (t, m) for t, m in frames if m.seq > applied_last.seq and m.applied_torques == ZERO
+        (t, m) for t, m in frames if m.seq > applied_first.seq and m.applied_torques == ZERO
     )
+    applied_last = [m for t, m in frames if t < t_zero and m.applied_torques == ONE][-1]
     assert first_zero.status == RobotStatus.WATCHDOG_TRIPPED  # disarmed, latched
-    # Never before the timeout (host wall clock), and within it plus two ticks (robot clock).
+    # Never before the timeout (host wall clock), and within it plus two ticks (robot clock: it
+    # runs only while the process runs, so a pause of the robot cannot stretch it).
     assert t_zero - stopped_at >= timeout_s - 0.002
-    assert (first_zero.timestamp_us - applied_last.timestamp_us) * 1e-6 <= timeout_s + 0.002
+    assert (first_zero.timestamp_us - applied_first.timestamp_us) * 1e-6 <= timeout_s + 0.002
+    assert first_zero.timestamp_us - applied_last.timestamp_us == 1000
     assert all(m.applied_torques == ZERO for t, m in frames if t >= t_zero)
 
 
