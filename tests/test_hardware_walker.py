@@ -68,8 +68,11 @@ def test_hardware_walker_equals_the_reference_loop_bit_for_bit():
         for u in actions[: len(expected) - 1]:
             results.append(walker.run_option([u]))
         assert walker.done and not robot.armed
-    got = [(r.x, r.section, r.discounted_reward, r.discount, r.reward, r.ticks, r.fell, r.steps)
-           for r in results]
+    got = [
+        (tuple(r.x), r.section, r.discounted_reward, r.discount, r.reward, r.ticks, r.fell,
+         r.steps)
+        for r in results
+    ]
     assert got == expected
     assert results[-1].fell and results[-1].section is None and results[-1].reward < -0.9
 
@@ -77,13 +80,15 @@ def test_hardware_walker_equals_the_reference_loop_bit_for_bit():
 def test_run_option_validates_u_and_needs_a_trial():
     with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
         walker = HardwareWalker(robot, pmrl.WalkingController(), TrialSettings(action="knee"))
-        assert walker.config["action"] == "knee" and walker.action_len == 1
+        assert walker.config["action"] == "knee" and walker.action_size == 1
         with pytest.raises(RuntimeError, match="reset"):
             walker.run_option([0.0])
         walker.reset()
         for bad in ([0.0, 0.0], [float("nan")], []):
             with pytest.raises(ValueError, match="u = "):
                 walker.run_option(bad)
+        with pytest.raises(ValueError, match="TrialLog"):
+            walker.run_option([0.0], trace=True)
 
 
 def test_stance_kinematics_equal_the_plants():

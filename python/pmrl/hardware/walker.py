@@ -21,6 +21,9 @@ import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
+import numpy as np
+from numpy.typing import NDArray
+
 from pmrl.hardware.protocol import SensorFrame
 from pmrl.hardware.robot import CONTROL_PERIOD_S, NetworkRobot
 from pmrl.hardware.safety import FALL_HEIGHT_M, LOG
@@ -30,15 +33,16 @@ REWARDS = ("survival", "velocity_cost")
 ACTIONS = {"hip_knee": 2, "knee": 1}
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)
 class SectionResult:
-    """One option's outcome, field for field as the simulated walker's ``SectionResult``:
-    ``x`` = (d m, ḋ m/s) at the end; ``section`` 0 (φ = π/2), 1 (φ = 3π/2) or None (a fall or a
-    limit first); ``discounted_reward`` Σ γ^(k−t−1) r(k); ``discount`` γ^(ticks); ``reward``
-    Σ r(k); ``ticks`` robot ticks in the option; ``fell``; ``timed_out``; ``time_s`` robot time
-    since reset; ``steps`` touchdowns since reset; ``hip_position_m`` (x, y) at the end."""
+    """One option's outcome, field for field as :class:`pmrl.SectionResult` of the simulated
+    walker: ``x`` = (d m, ḋ m/s) at the end, shape (2,); ``section`` 0 (φ = π/2), 1 (φ = 3π/2)
+    or None (a fall or a limit first); ``discounted_reward`` Σ γ^(k−t−1) r(k); ``discount``
+    γ^(ticks); ``reward`` Σ r(k); ``ticks`` robot ticks in the option; ``fell``;
+    ``timed_out``; ``time`` robot time since reset, s; ``steps`` touchdowns since reset;
+    ``hip_position`` (x, y) at the end, m; ``trace`` always None (see :class:`TrialLog`)."""
 
-    x: tuple[float, float]
+    x: NDArray[np.float64]
     section: int | None
     discounted_reward: float
     discount: float
@@ -46,9 +50,9 @@ class SectionResult:
     ticks: int
     fell: bool
     timed_out: bool
-    time_s: float
+    time: float
     steps: int
-    hip_position_m: tuple[float, float]
+    hip_position: tuple[float, float]
     trace: None = None
 
     @property
@@ -194,7 +198,7 @@ class HardwareWalker:
         return dataclasses.asdict(self.settings)
 
     @property
-    def action_len(self) -> int:
+    def action_size(self) -> int:
         """Values of ``u``: 2 for "hip_knee", 1 for "knee"."""
         return ACTIONS[self.settings.action]
 
@@ -226,13 +230,16 @@ class HardwareWalker:
         self._tick_controller(frame, 0.0)
         return self._run(_Return(self.settings.discount_per_step), 0.0)
 
-    def run_option(self, u: Sequence[float]) -> SectionResult:
+    def run_option(self, u: Sequence[float], *, trace: bool = False) -> SectionResult:
         """Applies ``u`` (rad: (θ_hip, θ_knee) or (θ_knee,)) at the current section and runs to
-        the next section, a fall or the trial's limit."""
+        the next section, a fall or the trial's limit. ``trace`` must be False: on a robot the
+        record of a trial is its :class:`TrialLog`."""
+        if trace:
+            raise ValueError("trace = True: the hardware walker keeps a TrialLog, not traces")
         values = [float(v) for v in u]
-        if len(values) != self.action_len or not all(map(math.isfinite, values)):
+        if len(values) != self.action_size or not all(map(math.isfinite, values)):
             raise ValueError(
-                f"u = {list(u)!r}: expected {self.action_len} finite offset(s) in rad for "
+                f"u = {list(u)!r}: expected {self.action_size} finite offset(s) in rad for "
                 f"action {self.settings.action!r}"
             )
         if not self._at_section:
@@ -305,11 +312,13 @@ class HardwareWalker:
             self.robot.send_safe("trial over: " + ("fall" if fell else "limit reached"))
             if self.trial_log is not None and self.trial_log.active:
                 self.trial_log.end()
+        state = np.array(x)
+        state.flags.writeable = False
         return SectionResult(
-            x=x, section=section, discounted_reward=ret.discounted, discount=ret.discount,
+            x=state, section=section, discounted_reward=ret.discounted, discount=ret.discount,
             reward=ret.undiscounted, ticks=self._ticks - start, fell=fell, timed_out=timed_out,
-            time_s=frame.timestamp_us / 1e6, steps=self._touchdowns,
-            hip_position_m=frame.hip_position,
+            time=frame.timestamp_us / 1e6, steps=self._touchdowns,
+            hip_position=frame.hip_position,
         )
 
 
