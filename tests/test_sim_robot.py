@@ -182,3 +182,28 @@ def test_the_cli_rejects_bad_fault_settings_by_name():
         capture_output=True, text=True, timeout=60,
     )
     assert result.returncode != 0 and "loss = 2.0" in result.stderr
+
+
+def test_an_older_torque_frame_cannot_bring_back_old_torques():
+    arm = encode(ControlCommand(MessageType.ARM, 2, 0))
+    newer = encode(TorqueCommand(6, 0, (1.0, 1.0, 1.0, 1.0)))
+    older = encode(TorqueCommand(5, 0, (2.0, 2.0, 2.0, 2.0)))
+    after = encode(TorqueCommand(7, 0, (3.0, 3.0, 3.0, 3.0)))
+    with sim_robot(*LOCKSTEP) as (url, _):
+        answers = raw_exchange(url, [arm, newer, older, after])
+    sensors = [a for a in answers if isinstance(a, SensorFrame)]
+    # One frame for ARM, one per fresh TORQUE; the older one neither applies nor ticks.
+    assert [s.command_seq for s in sensors[1:]] == [6, 7]
+    assert [s.applied_torques[0] for s in sensors[1:]] == [1.0, 3.0]
+    assert [s.timestamp_us for s in sensors] == [0, 1000, 2000]
+
+
+def test_stray_datagrams_do_not_take_the_sensor_stream():
+    with sim_robot("--hanging", "--watchdog-ms", "500") as (url, _):
+        with NetworkRobot(url) as robot, open_transport(url) as stray:
+            robot.arm()
+            stray.send(b"not a frame")
+            for _ in range(100):
+                robot.read(timeout_s=0.5)
+                robot.send([0.0, 0.0, 0.0, 0.0])
+            assert stray.recv(0.05) is None

@@ -73,6 +73,9 @@ def test_udp_frames_cross_the_loopback_both_ways():
             server.send(frame)  # no peer yet: dropped, no error
             client.send(frame)
             assert server.recv(1.0) == frame
+            server.send(frame)  # the sender is not confirmed yet: still no peer
+            assert client.recv(0.05) is None
+            server.confirm_peer()
             server.send(frame[:10])
             assert client.recv(1.0) == frame[:10]
             assert client.recv(0.01) is None

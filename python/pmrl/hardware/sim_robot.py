@@ -97,6 +97,7 @@ class SimRobot:
         self.overruns = 0
         """Real-time ticks started more than one period late."""
         self._seq = 0
+        self._newest_torque_seq: int | None = None
         self._noise = np.random.default_rng(self.config.faults.seed)
         self._place_initial()
 
@@ -143,18 +144,25 @@ class SimRobot:
 
     def _handle(self, data: bytes, now: float) -> None:
         message = self.decoder.decode(data)
+        if message is not None:
+            self.link.transport.confirm_peer()
         if isinstance(message, TorqueCommand):
             self._on_torque(message, now)
         elif isinstance(message, ControlCommand):
             self._on_control(message, now)
 
     def _on_torque(self, command: TorqueCommand, now: float) -> None:
-        if self.status & RobotStatus.ARMED:
+        # A TORQUE older than the one applied (reordered or duplicated on the way) is ignored:
+        # it neither changes the torques nor feeds the watchdog. ARM starts the order afresh.
+        fresh = self._newest_torque_seq is None or command.seq > self._newest_torque_seq
+        armed = bool(self.status & RobotStatus.ARMED)
+        if fresh and armed:
+            self._newest_torque_seq = command.seq
             limit = self.config.torque_limit_n_m
             self.applied = tuple(max(-limit, min(limit, t)) for t in command.torques)
             self.command_seq = command.seq
             self.last_command_s = now
-        if self.config.lockstep:
+        if self.config.lockstep and (fresh or not armed):
             self._tick()
             self._send_sensor(now)
 
@@ -168,6 +176,7 @@ class SimRobot:
                 self.status = RobotStatus.ARMED
                 self.held = False
                 self.last_command_s = now
+                self._newest_torque_seq = None
         elif kind is MessageType.DISARM:
             self._disarm(RobotStatus.NONE)
         elif kind is MessageType.ESTOP:

@@ -5,7 +5,8 @@ opened from a URL by :func:`open_transport`:
 
 - ``udp://HOST:PORT`` (the default): one datagram per frame. As a client the socket is
   connected to the robot; with ``listen=True`` it is bound to ``HOST:PORT`` (port 0 picks a free
-  one, see :attr:`UdpTransport.local_url`) and replies go to the peer of the last datagram.
+  one, see :attr:`UdpTransport.local_url`) and replies go to the sender of the last datagram
+  the receiver confirmed as a valid frame.
 - ``serial:///dev/ttyUSB0?baud=2000000`` (pyserial, ``pip install pmrl[hardware]``): a byte
   stream, so frames are COBS-encoded and each is followed by one zero byte (see :mod:`.cobs` and
   ``docs/protocol.md``). pyserial's own URLs work after ``serial:``, e.g. ``serial:loop://``.
@@ -44,6 +45,10 @@ class Transport(abc.ABC):
     def close(self) -> None:
         """Releases the socket or port; further calls fail."""
 
+    def confirm_peer(self) -> None:  # noqa: B027 (a hook: point-to-point links need nothing)
+        """The last received frame was valid: a listener replies to its sender from now on.
+        (A point-to-point link has one peer; nothing to do.)"""
+
     def __enter__(self) -> Transport:
         return self
 
@@ -57,6 +62,7 @@ class UdpTransport(Transport):
     def __init__(self, host: str, port: int, *, listen: bool = False) -> None:
         self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self._peer: tuple[str, int] | None = None
+        self._last_sender: tuple[str, int] | None = None
         self._listen = listen
         try:
             if listen:
@@ -77,8 +83,13 @@ class UdpTransport(Transport):
 
     @property
     def peer(self) -> tuple[str, int] | None:
-        """Where frames are sent: the robot, or for a listener the last sender."""
+        """Where frames are sent: the robot, or for a listener the sender of the last frame
+        confirmed valid (:meth:`confirm_peer`), so that stray datagrams cannot take the stream."""
         return self._peer
+
+    def confirm_peer(self) -> None:
+        if self._listen and self._last_sender is not None:
+            self._peer = self._last_sender
 
     def send(self, frame: bytes) -> None:
         try:
@@ -105,8 +116,7 @@ class UdpTransport(Transport):
                 continue
             except ConnectionRefusedError:
                 continue
-            if self._listen:
-                self._peer = sender
+            self._last_sender = sender
             return data
 
     def close(self) -> None:
