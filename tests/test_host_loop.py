@@ -50,6 +50,10 @@ def test_lockstep_loop_equals_the_direct_run_bit_for_bit():
     assert records[-1].torques == (0.0, 0.0, 0.0, 0.0)
     assert stats.ticks == len(records)
     assert stats.deadline_misses == 0 and stats.frames_rejected == 0
+    latencies = np.array([r.host_latency_s for r in records])
+    assert stats.latency_max_s == latencies.max() and stats.latency_p50_s == np.median(latencies)
+    assert stats.overruns == np.count_nonzero(latencies > 1e-3)
+    assert stats.wall_s > 0 and stats.achieved_rate_hz == (len(records) - 1) / stats.wall_s
     pairs = zip(records[:-1], records[1:], strict=True)
     assert all(later.frame.command_seq == earlier.command_seq for earlier, later in pairs)
 

@@ -101,6 +101,7 @@ class HostLoop:
         self._previous_timestamp_us: int | None = None
         self._pending_command: int | None = None
         self._started_s: float | None = None
+        self._last_sent_s = 0.0
 
     def restart(self) -> None:
         """Forgets the previous frame (next tick advances the phase by one period) and the
@@ -147,7 +148,8 @@ class HostLoop:
         *,
         fell: bool,
     ) -> TickRecord:
-        latency = self.robot.last_command_sent_s - frame.received_s
+        self._last_sent_s = self.robot.last_command_sent_s
+        latency = self._last_sent_s - frame.received_s
         self.latencies_s.append(latency)
         command = self.robot.last_command
         self._pending_command = command.seq if command is not None else None
@@ -193,9 +195,8 @@ class HostLoop:
         """The timing of the ticks since :meth:`restart`."""
         latencies = np.array(self.latencies_s)
         ticks = latencies.size
-        wall = (time.monotonic() - self._started_s) if self._started_s is not None else 0.0
-        last_wall = self.robot.last_command_sent_s - (self._started_s or 0.0)
-        wall = last_wall if ticks else wall
+        started = self._started_s
+        wall = self._last_sent_s - started if ticks and started is not None else 0.0
 
         def quantile(q: float) -> float:
             return float(np.quantile(latencies, q)) if ticks else 0.0
