@@ -3,7 +3,8 @@
 
 use std::hint::black_box;
 
-use biped_sim::plant::{pd_torques, BipedParams, BipedPlant, PdGains};
+use biped_sim::pd::pd_torque;
+use biped_sim::plant::{BipedParams, BipedPlant};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 /// Steps per measured iteration.
@@ -21,15 +22,24 @@ fn swinging_target(step: u64) -> [f64; 4] {
     ]
 }
 
-fn run(plant: &mut BipedPlant, gains: &PdGains, target: impl Fn(u64) -> [f64; 4], start: u64) {
+/// Position gains k (N·m/rad): the paper's 4, and its stance-knee 9 on both knees.
+const KP: [f64; 4] = [4.0, 9.0, 4.0, 9.0];
+/// Velocity gain b (N·m·s/rad).
+const KD: f64 = 0.1;
+
+fn run(plant: &mut BipedPlant, target: impl Fn(u64) -> [f64; 4], start: u64) {
     for step in start..start + STEPS {
         let reading = plant.sense();
-        let torques = pd_torques(
-            gains,
-            &target(step),
-            &reading.joint_angles_rad,
-            &reading.joint_velocities_rad_s,
-        );
+        let goal = target(step);
+        let torques: [f64; 4] = std::array::from_fn(|j| {
+            pd_torque(
+                KP[j],
+                KD,
+                goal[j],
+                reading.joint_angles_rad[j],
+                reading.joint_velocities_rad_s[j],
+            )
+        });
         if plant.step(black_box(&torques)).is_err() {
             // A bench that silently skipped steps would report a false rate.
             std::process::abort();
@@ -38,10 +48,6 @@ fn run(plant: &mut BipedPlant, gains: &PdGains, target: impl Fn(u64) -> [f64; 4]
 }
 
 fn bench_plant(c: &mut Criterion) {
-    let gains = PdGains {
-        kp: [4.0, 9.0, 4.0, 9.0],
-        kd: [0.1; 4],
-    };
     let mut group = c.benchmark_group("plant");
     group.throughput(Throughput::Elements(STEPS));
     for (name, hanging) in [
@@ -57,7 +63,7 @@ fn bench_plant(c: &mut Criterion) {
         let mut start = 0;
         group.bench_function(name, |b| {
             b.iter(|| {
-                run(&mut plant, &gains, target, start);
+                run(&mut plant, target, start);
                 start += STEPS;
             })
         });

@@ -13,6 +13,9 @@ pub enum Leg {
 }
 
 impl Leg {
+    /// Both legs, left first (the order of `[left, right]` arrays).
+    pub const BOTH: [Leg; 2] = [Leg::Left, Leg::Right];
+
     /// The other leg.
     pub fn other(self) -> Leg {
         match self {

@@ -1,4 +1,6 @@
-//! The joint PD servo of the paper, eq. 11.
+//! The joint PD servo of the paper, eq. 11: the one implementation of the law, used by the
+//! walking controller (with the stance knee's gain, [`PdGains`]) and by the plant's bulk
+//! rollout (with fixed per-joint gains, [`pd_torque`]).
 
 use crate::gait::Leg;
 use crate::{Error, Result};
@@ -38,9 +40,7 @@ impl PdGains {
             ),
             ("velocity_gain", self.velocity_gain_n_m_s_per_rad),
         ] {
-            if !(gain.is_finite() && gain >= 0.0) {
-                return Err(Error::invalid(name, gain, "a finite gain >= 0"));
-            }
+            check_gain(name, gain)?;
         }
         if let Some(limit) = self.torque_limit_n_m {
             if !(limit.is_finite() && limit > 0.0) {
@@ -77,12 +77,40 @@ impl PdGains {
         stance: Leg,
     ) -> [f64; 4] {
         std::array::from_fn(|j| {
-            let torque = self.position_gain(j, stance) * (desired_rad[j] - angles_rad[j])
-                - self.velocity_gain_n_m_s_per_rad * velocities_rad_s[j];
+            let torque = pd_torque(
+                self.position_gain(j, stance),
+                self.velocity_gain_n_m_s_per_rad,
+                desired_rad[j],
+                angles_rad[j],
+                velocities_rad_s[j],
+            );
             match self.torque_limit_n_m {
                 Some(limit) => torque.clamp(-limit, limit),
                 None => torque,
             }
         })
+    }
+}
+
+/// Eq. 11 for one joint, N·m: `k·(θ_d − θ) − b·θ̇` with position gain `k` (N·m/rad), velocity
+/// gain `b` (N·m·s/rad), desired and measured angle (rad) and measured velocity (rad/s).
+#[inline]
+pub fn pd_torque(
+    position_gain_n_m_per_rad: f64,
+    velocity_gain_n_m_s_per_rad: f64,
+    desired_rad: f64,
+    angle_rad: f64,
+    velocity_rad_s: f64,
+) -> f64 {
+    position_gain_n_m_per_rad * (desired_rad - angle_rad)
+        - velocity_gain_n_m_s_per_rad * velocity_rad_s
+}
+
+/// Checks one gain: finite and ≥ 0, else an error naming `name`.
+pub(crate) fn check_gain(name: &str, gain: f64) -> Result<()> {
+    if gain.is_finite() && gain >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(name, gain, "a finite gain >= 0"))
     }
 }

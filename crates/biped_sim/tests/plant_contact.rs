@@ -3,7 +3,8 @@
 // Tests fail by panicking; expect() names what was expected.
 #![allow(clippy::expect_used)]
 
-use biped_sim::plant::{BipedParams, BipedPlant, Side};
+use biped_sim::plant::{BipedParams, BipedPlant};
+use biped_sim::Leg;
 
 /// Height of a foot's lowest point from q alone, by an independent forward kinematics:
 /// y_hip − l1 cos a1 − l2 cos a2 − r with a1 = hip, a2 = hip − knee.
@@ -29,7 +30,7 @@ fn drop_test(drop_m: f64) -> (usize, usize, f64) {
             let k = if j % 2 == 1 { 9.0 } else { 4.0 };
             k * (target[j] - reading.joint_angles_rad[j]) - 0.1 * reading.joint_velocities_rad_s[j]
         });
-        let before = plant.foot_centre_velocity_m_s(Side::Left)[1];
+        let before = plant.foot_centre_velocity_m_s(Leg::Left)[1];
         plant.step(&torques).expect("finite");
         let (q, _) = plant.state();
         if geometric.is_none() && lowest_point_height(&params, &q, 2) <= 0.0 {
@@ -71,7 +72,7 @@ fn no_contact_is_sensed_while_the_foot_is_above_the_tolerance() {
     q[1] += 0.005;
     plant.set_state(&q, &qd).expect("finite");
     assert_eq!(plant.foot_contacts(), [false, false]);
-    assert!((plant.foot_height_m(Side::Left) - 0.005).abs() < 1e-12);
+    assert!((plant.foot_height_m(Leg::Left) - 0.005).abs() < 1e-12);
 }
 
 #[test]
@@ -85,7 +86,7 @@ fn positive_hip_torque_flexes_the_hip_and_swings_the_foot_forward() {
     }
     let (q, _) = plant.state();
     assert!(q[2] > 0.05, "hip_L = {}", q[2]);
-    assert!(plant.foot_centre_m(Side::Left)[0] > 0.0);
+    assert!(plant.foot_centre_m(Leg::Left)[0] > 0.0);
     assert!(q[4].abs() < 1e-12, "the right leg must not move: {}", q[4]);
 }
 
@@ -97,7 +98,7 @@ fn positive_knee_torque_flexes_the_knee_and_swings_the_shin_backward() {
     }
     let (q, _) = plant.state();
     assert!(q[5] > 0.05, "knee_R = {}", q[5]);
-    assert!(plant.foot_centre_m(Side::Right)[0] < -0.005);
+    assert!(plant.foot_centre_m(Leg::Right)[0] < -0.005);
 }
 
 #[test]
@@ -116,7 +117,7 @@ fn sensor_reading_matches_the_state_and_queries() {
     assert!((reading.time_s - 0.05).abs() < 1e-12);
     let params = plant.params();
     let height = lowest_point_height(params, &q, 4);
-    assert!((plant.foot_height_m(Side::Right) - height).abs() < 1e-12);
+    assert!((plant.foot_height_m(Leg::Right) - height).abs() < 1e-12);
 }
 
 #[test]
@@ -128,19 +129,19 @@ fn d_is_hip_minus_stance_contact_point_and_d_dot_its_rate() {
     plant.set_state(&q, &qd).expect("finite");
     // Standing with the left foot ahead: the hip is behind it, d < 0; a rigid translation
     // moves foot and hip together, ḋ = 0.
-    let (d, d_dot) = plant.stance_state(Side::Left);
-    let contact_x = plant.foot_lowest_point_m(Side::Left)[0];
+    let (d, d_dot) = plant.stance_state(Leg::Left);
+    let contact_x = plant.foot_lowest_point_m(Leg::Left)[0];
     assert!((d - (0.1 - contact_x)).abs() < 1e-15);
     assert!(d < 0.0, "{d}");
     assert!(d_dot.abs() < 1e-15, "{d_dot}");
-    assert!(plant.stance_state(Side::Right).0 > 0.0);
+    assert!(plant.stance_state(Leg::Right).0 > 0.0);
     // Moving: ḋ is the rate of d (central difference over two steps).
     qd[2..].copy_from_slice(&[1.0, -0.5, -0.8, 0.4]);
     plant.set_state(&q, &qd).expect("finite");
     let dt = plant.params().timestep_s;
     let mut history = Vec::new();
     for _ in 0..3 {
-        history.push(plant.stance_state(Side::Left));
+        history.push(plant.stance_state(Leg::Left));
         plant.step(&[0.0; 4]).expect("finite");
     }
     let rate = (history[2].0 - history[0].0) / (2.0 * dt);

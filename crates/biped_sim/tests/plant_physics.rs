@@ -4,7 +4,8 @@
 // Tests fail by panicking; expect() names what was expected.
 #![allow(clippy::expect_used)]
 
-use biped_sim::plant::{BipedParams, BipedPlant, Side};
+use biped_sim::plant::{BipedParams, BipedPlant};
+use biped_sim::Leg;
 
 /// Hanging, with both legs swinging from rest, no damping and no torque.
 fn swinging_plant(params: BipedParams) -> BipedPlant {
@@ -212,7 +213,7 @@ fn the_right_shin_extension_makes_the_right_leg_longer() {
         ..BipedParams::default()
     };
     let plant = BipedPlant::new(params, true).expect("valid");
-    let left = plant.foot_height_m(Side::Left);
-    let right = plant.foot_height_m(Side::Right);
+    let left = plant.foot_height_m(Leg::Left);
+    let right = plant.foot_height_m(Leg::Right);
     assert!((left - right - 0.01).abs() < 1e-12, "{left} {right}");
 }

@@ -29,7 +29,8 @@ pub(crate) struct WalkingController {
     inner: CoreController,
 }
 
-fn leg(name: &str, argument: &str) -> PyResult<Leg> {
+/// Parses a leg name, "left" or "right", for the argument `argument`.
+pub(crate) fn leg(name: &str, argument: &str) -> PyResult<Leg> {
     match name {
         "left" => Ok(Leg::Left),
         "right" => Ok(Leg::Right),
@@ -41,7 +42,8 @@ fn leg(name: &str, argument: &str) -> PyResult<Leg> {
     }
 }
 
-fn leg_name(leg: Leg) -> &'static str {
+/// The Python name of a leg.
+pub(crate) fn leg_name(leg: Leg) -> &'static str {
     match leg {
         Leg::Left => "left",
         Leg::Right => "right",

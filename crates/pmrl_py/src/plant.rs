@@ -2,12 +2,13 @@
 
 use std::collections::HashMap;
 
-use biped_sim::plant::{pd_rollout, BipedParams, BipedPlant, PdGains, Side, COORDINATE_COUNT};
-use biped_sim::JOINT_COUNT;
+use biped_sim::plant::{pd_rollout, BipedParams, BipedPlant, COORDINATE_COUNT};
+use biped_sim::{Leg, JOINT_COUNT};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::controller::leg;
 use crate::convert::to_array;
 use crate::errors::{invalid, sim_error};
 
@@ -74,14 +75,6 @@ fn gains(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; J
             format!("an array of shape {shape:?}"),
             "a number or shape (4,)",
         )),
-    }
-}
-
-fn side(name: &str) -> PyResult<Side> {
-    match name {
-        "left" => Ok(Side::Left),
-        "right" => Ok(Side::Right),
-        other => Err(invalid("side", format!("{other:?}"), "'left' or 'right'")),
     }
 }
 
@@ -187,10 +180,8 @@ impl BipedSim {
                 ))
             }
         };
-        let gains = PdGains {
-            kp: gains(py, kp, "kp")?,
-            kd: gains(py, kd, "kd")?,
-        };
+        let kp = gains(py, kp, "kp")?;
+        let kd = gains(py, kd, "kd")?;
         let targets: Vec<[f64; JOINT_COUNT]> = array
             .data
             .chunks_exact(JOINT_COUNT)
@@ -198,7 +189,7 @@ impl BipedSim {
             .collect();
         let plant = &mut self.plant;
         let states = py
-            .detach(|| pd_rollout(plant, &targets, &gains))
+            .detach(|| pd_rollout(plant, &targets, &kp, &kd))
             .map_err(sim_error)?;
         let flat: Vec<f64> = states.into_iter().flatten().collect();
         PyArray1::from_vec(py, flat).reshape([rows, 2 * COORDINATE_COUNT])
@@ -224,14 +215,14 @@ impl BipedSim {
     /// Heights of the feet's lowest points `(left, right)`, m.
     fn foot_heights(&self) -> (f64, f64) {
         (
-            self.plant.foot_height_m(Side::Left),
-            self.plant.foot_height_m(Side::Right),
+            self.plant.foot_height_m(Leg::Left),
+            self.plant.foot_height_m(Leg::Right),
         )
     }
 
     /// Lowest point `(x, y)` of the `'left'` or `'right'` foot, m.
     fn foot_position(&self, side_name: &str) -> PyResult<(f64, f64)> {
-        let [x, y] = self.plant.foot_lowest_point_m(side(side_name)?);
+        let [x, y] = self.plant.foot_lowest_point_m(leg(side_name, "side")?);
         Ok((x, y))
     }
 
@@ -243,7 +234,7 @@ impl BipedSim {
 
     /// `(d, ḋ)` for the given stance foot: hip x minus contact-point x, m, and its rate, m/s.
     fn stance_state(&self, stance: &str) -> PyResult<(f64, f64)> {
-        Ok(self.plant.stance_state(side(stance)?))
+        Ok(self.plant.stance_state(leg(stance, "side")?))
     }
 
     /// Total mechanical energy, J (ground as potential reference).

@@ -2,11 +2,10 @@
 //! through named queries in the style of dm_control's physics objects.
 
 use super::build::{build, RapierModel};
-use super::kinematics::{
-    hip_motion, leg_motion, mechanical_energy, Coordinates, Side, COORDINATE_COUNT,
-};
+use super::kinematics::{hip_motion, leg_motion, mechanical_energy, Coordinates, COORDINATE_COUNT};
 use super::params::BipedParams;
 use crate::error::{Error, Result};
+use crate::gait::Leg;
 use crate::sensors::{SensorReading, JOINT_COUNT};
 
 /// Largest accepted joint torque magnitude, N·m: a thousand times what the paper's PD servo
@@ -100,9 +99,9 @@ impl BipedPlant {
         let hip_r = -spread_rad + 0.5 * knee_rad;
         let mut q = [0.0, 0.0, hip_l, knee_rad, hip_r, knee_rad];
         let zero = [0.0; COORDINATE_COUNT];
-        let drop = Side::BOTH
+        let drop = Leg::BOTH
             .iter()
-            .map(|&side| -leg_motion(params, &q, &zero, side).foot_centre.position[1])
+            .map(|&leg| -leg_motion(params, &q, &zero, leg).foot_centre.position[1])
             .fold(f64::MIN, f64::max);
         q[1] = drop + params.foot_radius_m;
         (q, zero)
@@ -222,16 +221,16 @@ impl BipedPlant {
     fn apply_torques(&mut self, torques: &[f64; JOINT_COUNT]) {
         let bodies = &mut self.model.world.bodies;
         let mut trunk_torque = 0.0;
-        for side in Side::BOTH {
-            let hip = torques[2 * side as usize];
-            let knee = torques[2 * side as usize + 1];
+        for leg in Leg::BOTH {
+            let hip = torques[leg.hip_joint()];
+            let knee = torques[leg.hip_joint() + 1];
             trunk_torque -= hip;
             // Hip flexion turns the thigh counter-clockwise; knee flexion turns the shin
             // clockwise relative to the thigh.
-            let thigh = &mut bodies[self.model.thighs[side as usize]];
+            let thigh = &mut bodies[self.model.thighs[leg.index()]];
             thigh.reset_torques(false);
             thigh.add_torque(hip + knee, false);
-            let shin = &mut bodies[self.model.shins[side as usize]];
+            let shin = &mut bodies[self.model.shins[leg.index()]];
             shin.reset_torques(false);
             shin.add_torque(-knee, false);
         }
@@ -293,49 +292,46 @@ impl BipedPlant {
     }
 
     /// Centre of a foot's circle `[x, y]`, m.
-    pub fn foot_centre_m(&self, side: Side) -> [f64; 2] {
-        leg_motion(&self.params, &self.q, &self.qd, side)
+    pub fn foot_centre_m(&self, leg: Leg) -> [f64; 2] {
+        leg_motion(&self.params, &self.q, &self.qd, leg)
             .foot_centre
             .position
     }
 
     /// Velocity of a foot's centre `[ẋ, ẏ]`, m/s.
-    pub fn foot_centre_velocity_m_s(&self, side: Side) -> [f64; 2] {
-        leg_motion(&self.params, &self.q, &self.qd, side)
+    pub fn foot_centre_velocity_m_s(&self, leg: Leg) -> [f64; 2] {
+        leg_motion(&self.params, &self.q, &self.qd, leg)
             .foot_centre
             .velocity
     }
 
     /// Lowest point of a foot's circle `[x, y]`, m: on flat ground, its contact point.
-    pub fn foot_lowest_point_m(&self, side: Side) -> [f64; 2] {
-        let [x, y] = self.foot_centre_m(side);
+    pub fn foot_lowest_point_m(&self, leg: Leg) -> [f64; 2] {
+        let [x, y] = self.foot_centre_m(leg);
         [x, y - self.params.foot_radius_m]
     }
 
     /// Height of a foot's lowest point above the ground, m (≤ 0 when pressed into it).
-    pub fn foot_height_m(&self, side: Side) -> f64 {
-        self.foot_lowest_point_m(side)[1]
+    pub fn foot_height_m(&self, leg: Leg) -> f64 {
+        self.foot_lowest_point_m(leg)[1]
     }
 
     /// Whether a foot touches the ground, from geometry: its lowest point is at most
     /// `params.contact_height_tolerance_m` high. (Rapier's contact events fire up to its 2 cm
     /// prediction distance early, so they are not used.)
-    pub fn foot_contact(&self, side: Side) -> bool {
-        self.foot_height_m(side) <= self.params.contact_height_tolerance_m
+    pub fn foot_contact(&self, leg: Leg) -> bool {
+        self.foot_height_m(leg) <= self.params.contact_height_tolerance_m
     }
 
     /// [`BipedPlant::foot_contact`] for `[left, right]`.
     pub fn foot_contacts(&self) -> [bool; 2] {
-        [
-            self.foot_contact(Side::Left),
-            self.foot_contact(Side::Right),
-        ]
+        [self.foot_contact(Leg::Left), self.foot_contact(Leg::Right)]
     }
 
     /// The learner's state `(d, ḋ)` for the given stance foot (paper Fig. 1): d is the hip's
     /// horizontal position minus the stance foot's contact point's, m (positive: hip ahead of
     /// the foot), ḋ its rate, m/s (the round foot's contact point moves with its centre).
-    pub fn stance_state(&self, stance: Side) -> (f64, f64) {
+    pub fn stance_state(&self, stance: Leg) -> (f64, f64) {
         let hip = hip_motion(&self.q, &self.qd);
         let foot = leg_motion(&self.params, &self.q, &self.qd, stance).foot_centre;
         (

@@ -4,9 +4,10 @@
 
 use rapier2d_f64::prelude::*;
 
-use super::kinematics::{link_angles, shin_length, Coordinates, Side, COORDINATE_COUNT};
+use super::kinematics::{link_angles, shin_length, Coordinates, COORDINATE_COUNT};
 use super::params::BipedParams;
 use crate::error::{Error, Result};
+use crate::gait::Leg;
 
 /// Collision group of the feet: they touch the ground only, never each other.
 const FEET_GROUP: Group = Group::GROUP_1;
@@ -115,8 +116,8 @@ pub(crate) fn build(
     let mut thighs = [trunk; 2];
     let mut shins = [trunk; 2];
     let mut joints = [boom; 4];
-    for side in Side::BOTH {
-        let (thigh_angle, shin_angle) = link_angles(q, side);
+    for leg in Leg::BOTH {
+        let (thigh_angle, shin_angle) = link_angles(q, leg);
         let knee = [
             hip[0] + params.thigh_length_m * thigh_angle.sin(),
             hip[1] - params.thigh_length_m * thigh_angle.cos(),
@@ -135,7 +136,7 @@ pub(crate) fn build(
         ));
         world.insert_collider(
             ColliderBuilder::ball(params.foot_radius_m)
-                .translation(Vector::new(0.0, -shin_length(params, side)))
+                .translation(Vector::new(0.0, -shin_length(params, leg)))
                 .density(0.0)
                 .friction(params.ground_friction)
                 .collision_groups(InteractionGroups::new(
@@ -149,7 +150,7 @@ pub(crate) fn build(
         let knee_joint = RevoluteJointBuilder::new()
             .local_anchor1(Vector::new(0.0, -params.thigh_length_m))
             .build();
-        let index = side as usize;
+        let index = leg.index();
         joints[2 * index] = insert_joint(&mut world, trunk, thigh, hip_joint)?;
         joints[2 * index + 1] = insert_joint(&mut world, thigh, shin, knee_joint)?;
         thighs[index] = thigh;

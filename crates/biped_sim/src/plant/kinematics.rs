@@ -3,6 +3,7 @@
 //! state, including one just set.
 
 use super::params::BipedParams;
+use crate::gait::Leg;
 
 /// Number of generalised coordinates: `[x_hip, y_hip, hip_L, knee_L, hip_R, knee_R]`.
 pub const COORDINATE_COUNT: usize = 6;
@@ -10,24 +11,9 @@ pub const COORDINATE_COUNT: usize = 6;
 /// Generalised coordinates `q = [x_hip, y_hip, hip_L, knee_L, hip_R, knee_R]` (m, m, rad × 4).
 pub type Coordinates = [f64; COORDINATE_COUNT];
 
-/// A leg, indexing `[left, right]` arrays.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[repr(usize)]
-pub enum Side {
-    /// The left leg: joints `hip_L`, `knee_L`.
-    Left = 0,
-    /// The right leg: joints `hip_R`, `knee_R`.
-    Right = 1,
-}
-
-impl Side {
-    /// Both sides, left first.
-    pub const BOTH: [Side; 2] = [Side::Left, Side::Right];
-
-    /// Index of this leg's hip angle in `q` (its knee follows).
-    pub(crate) fn hip_coordinate(self) -> usize {
-        2 + 2 * self as usize
-    }
+/// Index of `leg`'s hip angle in `q` (its knee follows).
+fn hip_coordinate(leg: Leg) -> usize {
+    2 + leg.hip_joint()
 }
 
 /// Unit vector along a link hanging at absolute angle `angle` from straight down, turning
@@ -79,19 +65,19 @@ pub(crate) fn hip_motion(q: &Coordinates, qd: &Coordinates) -> PointMotion {
 }
 
 /// Shin length of a leg, m (the right one carries the boom asymmetry).
-pub(crate) fn shin_length(params: &BipedParams, side: Side) -> f64 {
-    match side {
-        Side::Left => params.shin_length_m,
-        Side::Right => params.right_shin_length_m(),
+pub(crate) fn shin_length(params: &BipedParams, leg: Leg) -> f64 {
+    match leg {
+        Leg::Left => params.shin_length_m,
+        Leg::Right => params.right_shin_length_m(),
     }
 }
 
 /// Absolute thigh and shin angles (from straight down, counter-clockwise positive) of a leg:
 /// the thigh turns by the hip angle, the shin by hip minus knee (knee flexion swings the foot
 /// backward).
-pub(crate) fn link_angles(q: &Coordinates, side: Side) -> (f64, f64) {
-    let hip = q[side.hip_coordinate()];
-    let knee = q[side.hip_coordinate() + 1];
+pub(crate) fn link_angles(q: &Coordinates, leg: Leg) -> (f64, f64) {
+    let hip = q[hip_coordinate(leg)];
+    let knee = q[hip_coordinate(leg) + 1];
     (hip, hip - knee)
 }
 
@@ -100,18 +86,18 @@ pub(crate) fn leg_motion(
     params: &BipedParams,
     q: &Coordinates,
     qd: &Coordinates,
-    side: Side,
+    leg: Leg,
 ) -> LegMotion {
     let hip = hip_motion(q, qd);
-    let (thigh_angle, shin_angle) = link_angles(q, side);
-    let (hip_rate, knee_rate) = (qd[side.hip_coordinate()], qd[side.hip_coordinate() + 1]);
+    let (thigh_angle, shin_angle) = link_angles(q, leg);
+    let (hip_rate, knee_rate) = (qd[hip_coordinate(leg)], qd[hip_coordinate(leg) + 1]);
     let thigh_rate = hip_rate;
     let shin_rate = hip_rate - knee_rate;
     let knee = along_link(hip, params.thigh_length_m, thigh_angle, thigh_rate);
     LegMotion {
         thigh_com: along_link(hip, params.thigh_com_from_hip_m, thigh_angle, thigh_rate),
         shin_com: along_link(knee, params.shin_com_from_knee_m, shin_angle, shin_rate),
-        foot_centre: along_link(knee, shin_length(params, side), shin_angle, shin_rate),
+        foot_centre: along_link(knee, shin_length(params, leg), shin_angle, shin_rate),
         thigh_angular_velocity: thigh_rate,
         shin_angular_velocity: shin_rate,
     }
@@ -135,14 +121,14 @@ pub(crate) fn mechanical_energy(params: &BipedParams, q: &Coordinates, qd: &Coor
     let boom = 0.5 * params.boom_horizontal_mass_kg * qd[0] * qd[0]
         + 0.5 * params.boom_vertical_mass_kg * qd[1] * qd[1]
         + params.boom_vertical_mass_kg * gravity * q[1];
-    let legs: f64 = Side::BOTH
+    let legs: f64 = Leg::BOTH
         .iter()
-        .map(|&side| {
-            let leg = leg_motion(params, q, qd, side);
-            point_energy(params.thigh_mass_kg, &leg.thigh_com, gravity)
-                + point_energy(params.shin_mass_kg, &leg.shin_com, gravity)
-                + 0.5 * params.thigh_inertia_kg_m2 * leg.thigh_angular_velocity.powi(2)
-                + 0.5 * params.shin_inertia_kg_m2 * leg.shin_angular_velocity.powi(2)
+        .map(|&leg| {
+            let motion = leg_motion(params, q, qd, leg);
+            point_energy(params.thigh_mass_kg, &motion.thigh_com, gravity)
+                + point_energy(params.shin_mass_kg, &motion.shin_com, gravity)
+                + 0.5 * params.thigh_inertia_kg_m2 * motion.thigh_angular_velocity.powi(2)
+                + 0.5 * params.shin_inertia_kg_m2 * motion.shin_angular_velocity.powi(2)
         })
         .sum();
     point_energy(params.trunk_mass_kg, &trunk_com, gravity) + boom + legs

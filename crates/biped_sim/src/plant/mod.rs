@@ -13,6 +13,6 @@ pub mod params;
 mod rollout;
 
 pub use biped_plant::{BipedPlant, MAX_TORQUE_N_M, STANDING_KNEE_RAD, STANDING_SPREAD_RAD};
-pub use kinematics::{Coordinates, Side, COORDINATE_COUNT};
+pub use kinematics::{Coordinates, COORDINATE_COUNT};
 pub use params::{BipedParams, ParamEntry, METAL_GROUND_FRICTION};
-pub use rollout::{pd_rollout, pd_torques, PdGains};
+pub use rollout::pd_rollout;
