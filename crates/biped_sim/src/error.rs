@@ -27,6 +27,13 @@ pub enum Error {
         /// What went wrong.
         detail: String,
     },
+    /// A controller did not produce the gait it was run for (the state-machine recording fell
+    /// or did not complete its strides).
+    #[error("gait failed: {0}")]
+    GaitFailed(String),
+    /// The walker's trial has ended (a fall, the time limit or the step limit): call `reset`.
+    #[error("the trial is over ({0}); call reset to start a new one")]
+    TrialOver(String),
 }
 
 /// `Result` with [`Error`].

@@ -20,6 +20,8 @@ pub mod pd;
 pub mod plant;
 pub mod sensors;
 pub mod stance;
+pub mod state_machine;
+pub mod walker;
 
 pub use controller::{ControllerParams, ControllerSnapshot, SectionCrossing, WalkingController};
 pub use error::{Error, Result};

@@ -1,0 +1,270 @@
+//! [`StateMachineController`] and its parameters.
+
+use crate::gait::Leg;
+use crate::pd::PdGains;
+use crate::{Error, Result, SensorReading};
+
+/// Targets, switching thresholds and gains of the [`StateMachineController`].
+///
+/// Defaults were tuned by hand on the simulated robot (a grid over the four targets and the
+/// threshold): pushed at 0.35 m/s from the plant's standing state, the robot walks 15 s
+/// forward (41 steps, 7.5 m; stride ≈ 0.7 s), and the pattern recorded from it, run by the
+/// walking controller at the paper's robot settings (T = 0.84 s, φ_reset = 0.3 rad), falls
+/// with u = 0 while some constant knee offsets reach the 30-step limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StateMachineParams {
+    /// Stance hip target, rad (negative: extension, pushing the body forward).
+    pub stance_hip_rad: f64,
+    /// Stance knee target, rad (slightly flexed, the paper's stance-knee gain holds it).
+    pub stance_knee_rad: f64,
+    /// Swing hip target, rad (flexion: where the foot will be placed).
+    pub swing_hip_rad: f64,
+    /// Swing knee target during lift, rad (strong flexion clears the 3 cm round foot).
+    pub swing_knee_rad: f64,
+    /// Swing hip angle, rad, past which the knee extends for touchdown.
+    pub extend_hip_threshold_rad: f64,
+    /// Knee target while extending for touchdown, rad.
+    pub extend_knee_rad: f64,
+    /// Contacts of the swing foot earlier than this after its liftoff are ignored, s (a toe
+    /// scuff at liftoff is not a touchdown).
+    pub min_swing_time_s: f64,
+    /// PD gains (eq. 11).
+    pub pd: PdGains,
+}
+
+impl Default for StateMachineParams {
+    fn default() -> Self {
+        Self {
+            stance_hip_rad: -0.1,
+            stance_knee_rad: 0.1,
+            swing_hip_rad: 0.4,
+            swing_knee_rad: 0.6,
+            extend_hip_threshold_rad: 0.35,
+            extend_knee_rad: 0.1,
+            min_swing_time_s: 0.15,
+            pd: PdGains::paper(),
+        }
+    }
+}
+
+impl StateMachineParams {
+    /// Every numeric parameter as `(key, value, unit, doc)`.
+    pub fn entries(&self) -> Vec<(&'static str, f64, &'static str, &'static str)> {
+        vec![
+            (
+                "stance_hip_rad",
+                self.stance_hip_rad,
+                "rad",
+                "stance hip target (negative: extension)",
+            ),
+            (
+                "stance_knee_rad",
+                self.stance_knee_rad,
+                "rad",
+                "stance knee target",
+            ),
+            (
+                "swing_hip_rad",
+                self.swing_hip_rad,
+                "rad",
+                "swing hip target (flexion)",
+            ),
+            (
+                "swing_knee_rad",
+                self.swing_knee_rad,
+                "rad",
+                "swing knee target while lifting",
+            ),
+            (
+                "extend_hip_threshold_rad",
+                self.extend_hip_threshold_rad,
+                "rad",
+                "swing hip angle past which the knee extends",
+            ),
+            (
+                "extend_knee_rad",
+                self.extend_knee_rad,
+                "rad",
+                "knee target while extending",
+            ),
+            (
+                "min_swing_time_s",
+                self.min_swing_time_s,
+                "s",
+                "swing-foot contacts earlier than this after liftoff are ignored",
+            ),
+        ]
+    }
+
+    /// Sets the parameter named `key`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for an unknown key.
+    pub fn set(&mut self, key: &str, value: f64) -> Result<()> {
+        let slot = match key {
+            "stance_hip_rad" => &mut self.stance_hip_rad,
+            "stance_knee_rad" => &mut self.stance_knee_rad,
+            "swing_hip_rad" => &mut self.swing_hip_rad,
+            "swing_knee_rad" => &mut self.swing_knee_rad,
+            "extend_hip_threshold_rad" => &mut self.extend_hip_threshold_rad,
+            "extend_knee_rad" => &mut self.extend_knee_rad,
+            "min_swing_time_s" => &mut self.min_swing_time_s,
+            _ => {
+                return Err(Error::invalid(
+                    "state machine parameter",
+                    format!("unknown key {key:?}"),
+                    "a key listed by StateMachineParams::entries",
+                ))
+            }
+        };
+        *slot = value;
+        Ok(())
+    }
+
+    /// Checks that every value is finite, the minimum swing time ≥ 0 and the gains valid.
+    pub fn validate(&self) -> Result<()> {
+        for (key, value, _, _) in self.entries() {
+            if !value.is_finite() {
+                return Err(Error::invalid(key, value, "a finite number"));
+            }
+        }
+        if self.min_swing_time_s < 0.0 {
+            return Err(Error::invalid(
+                "min_swing_time_s",
+                self.min_swing_time_s,
+                "a time >= 0 s",
+            ));
+        }
+        self.pd.validate()
+    }
+}
+
+/// The state of one leg.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum LegState {
+    /// Supporting the body, pushing it forward.
+    Stance,
+    /// Lifting: hip flexing, knee flexed.
+    Swing,
+    /// Reaching for the ground: knee extending.
+    Extend,
+}
+
+/// The state-machine walking controller: sensors in, torques out, like
+/// [`crate::WalkingController`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateMachineController {
+    params: StateMachineParams,
+    stance: Leg,
+    swing_state: LegState,
+    swing_start_s: f64,
+    previous_contact: [bool; 2],
+    touchdowns: u32,
+}
+
+impl StateMachineController {
+    /// A controller with `stance` as the stance leg and the other leg starting its swing at
+    /// time `time_s` (s).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for invalid parameters.
+    pub fn new(params: StateMachineParams, stance: Leg, time_s: f64) -> Result<Self> {
+        params.validate()?;
+        Ok(Self {
+            params,
+            stance,
+            swing_state: LegState::Swing,
+            swing_start_s: time_s,
+            previous_contact: [true, true],
+            touchdowns: 0,
+        })
+    }
+
+    /// The stance leg.
+    pub fn stance(&self) -> Leg {
+        self.stance
+    }
+
+    /// The state of `leg`.
+    pub fn leg_state(&self, leg: Leg) -> LegState {
+        if leg == self.stance {
+            LegState::Stance
+        } else {
+            self.swing_state
+        }
+    }
+
+    /// Touchdowns since construction.
+    pub fn touchdowns(&self) -> u32 {
+        self.touchdowns
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &StateMachineParams {
+        &self.params
+    }
+
+    /// Target angles of both legs in their current states, rad, `[hip_L, knee_L, hip_R,
+    /// knee_R]`.
+    pub fn targets(&self) -> [f64; 4] {
+        let p = &self.params;
+        let mut targets = [0.0; 4];
+        for leg in Leg::BOTH {
+            let (hip, knee) = match self.leg_state(leg) {
+                LegState::Stance => (p.stance_hip_rad, p.stance_knee_rad),
+                LegState::Swing => (p.swing_hip_rad, p.swing_knee_rad),
+                LegState::Extend => (p.swing_hip_rad, p.extend_knee_rad),
+            };
+            targets[leg.hip_joint()] = hip;
+            targets[leg.hip_joint() + 1] = knee;
+        }
+        targets
+    }
+
+    /// One control tick: switches states on the reading, returns the PD torques (N·m,
+    /// `[hip_L, knee_L, hip_R, knee_R]`) and whether a touchdown happened in this tick.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a non-finite reading (the state is then unchanged).
+    pub fn tick(&mut self, reading: &SensorReading) -> Result<([f64; 4], bool)> {
+        if let Some(bad) = reading
+            .joint_angles_rad
+            .iter()
+            .chain(&reading.joint_velocities_rad_s)
+            .chain(std::iter::once(&reading.time_s))
+            .find(|v| !v.is_finite())
+        {
+            return Err(Error::invalid("reading", bad, "finite values"));
+        }
+        let swing = self.stance.other();
+        let contact = reading.foot_contact[swing.index()];
+        let rising = contact && !self.previous_contact[swing.index()];
+        self.previous_contact = reading.foot_contact;
+        let swung_long_enough = reading.time_s - self.swing_start_s >= self.params.min_swing_time_s;
+        let mut touchdown = false;
+        match self.swing_state {
+            LegState::Swing => {
+                if reading.joint_angles_rad[swing.hip_joint()]
+                    >= self.params.extend_hip_threshold_rad
+                {
+                    self.swing_state = LegState::Extend;
+                }
+            }
+            LegState::Extend | LegState::Stance => {}
+        }
+        if self.swing_state == LegState::Extend && rising && swung_long_enough {
+            self.stance = swing;
+            self.swing_state = LegState::Swing;
+            self.swing_start_s = reading.time_s;
+            self.touchdowns += 1;
+            touchdown = true;
+        }
+        let torques = self.params.pd.torques(
+            &self.targets(),
+            &reading.joint_angles_rad,
+            &reading.joint_velocities_rad_s,
+            self.stance,
+        );
+        Ok((torques, touchdown))
+    }
+}

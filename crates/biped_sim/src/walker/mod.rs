@@ -1,0 +1,25 @@
+//! The simulated walker: the per-millisecond loop from one Poincaré section to the next, and the
+//! trial around it (initial step, reward, fall and limits), so that the learner calls in once per
+//! half cycle.
+//!
+//! - [`WalkerConfig`]: every setting, by key (plant and state machine included).
+//! - [`Walker`]: `reset(seed)` → the first section; `run_option(u)` → the next one.
+//! - [`SectionResult`]: the state at the section and the option's discounted reward (eq. 15).
+//! - [`initial_step`]: the manually designed start of the gait (§III).
+//! - [`RewardFunction`]: eq. 12 or the survival reward of §IV.
+
+mod config;
+pub mod initial_step;
+mod result;
+mod reward;
+mod simulated;
+mod trace;
+
+pub use config::{
+    action_name, pattern_name, reward_name, ActionKind, ConfigEntry, ConfigValue, PatternSource,
+    RewardKind, WalkerConfig,
+};
+pub use result::SectionResult;
+pub use reward::{OptionReturn, RewardFunction};
+pub use simulated::Walker;
+pub use trace::Trace;

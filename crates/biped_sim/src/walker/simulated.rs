@@ -1,0 +1,414 @@
+//! [`Walker`]: the simulated trial, one call per Poincaré section.
+
+use super::config::{ActionKind, PatternSource, WalkerConfig};
+use super::initial_step::{pattern_start_state, standing_start_state, InitialNoise};
+use super::result::SectionResult;
+use super::reward::{OptionReturn, RewardFunction};
+use super::trace::Trace;
+use crate::controller::{ControllerParams, WalkingController};
+use crate::gait::{Leg, Section};
+use crate::oscillator::OscillatorParams;
+use crate::pattern::{JointKind, NominalPattern};
+use crate::pd::PdGains;
+use crate::plant::{BipedPlant, Coordinates};
+use crate::state_machine::{record_gait, RecordingOptions, StateMachineController};
+use crate::{Action, Error, Result, SensorReading};
+
+/// Where the walker is in its trial.
+#[derive(Debug, Clone, PartialEq)]
+enum Status {
+    /// Constructed, never reset.
+    NotReset,
+    /// At a section, waiting for the next action.
+    AtSection,
+    /// The trial is over (why).
+    Over(String),
+}
+
+/// How an option run ends, besides reaching a section.
+struct Limits {
+    time_ticks: u64,
+    steps: u32,
+}
+
+/// The simulated walker: the Rapier plant, the walking controller and the reward, stepped at
+/// 1 kHz in Rust from one Poincaré section to the next.
+///
+/// ```
+/// use biped_sim::walker::{Walker, WalkerConfig};
+/// let mut walker = Walker::new(WalkerConfig::default())?;
+/// let first = walker.reset(0)?;
+/// assert_eq!(first.section.map(|s| s.index()), Some(0));
+/// let next = walker.run_option(&[0.0, 0.0], false)?;
+/// assert!(next.ticks > 0 && next.discount < 1.0);
+/// # Ok::<(), biped_sim::Error>(())
+/// ```
+pub struct Walker {
+    config: WalkerConfig,
+    plant: BipedPlant,
+    controller: WalkingController,
+    reward: RewardFunction,
+    limits: Limits,
+    /// Torques computed at the last tick, applied by the next plant step.
+    pending_torques: [f64; 4],
+    /// Ticks since reset.
+    ticks: u64,
+    /// Touchdowns since reset.
+    touchdowns: u32,
+    status: Status,
+    /// The section of the last result, if at one.
+    section: Option<Section>,
+}
+
+impl Walker {
+    /// Builds the plant and the controller of `config` (validated). With the `"state_machine"`
+    /// pattern this records the state machine's gait first (a few simulated seconds).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the first bad setting, or a pattern whose modulated
+    /// via-points are missing for the configured action; [`Error::GaitFailed`] if the state
+    /// machine cannot record its gait.
+    pub fn new(config: WalkerConfig) -> Result<Self> {
+        config.validate()?;
+        let pattern = nominal_pattern(&config)?;
+        check_selection(&pattern, config.action)?;
+        let params = ControllerParams {
+            oscillator: OscillatorParams::from_period(config.period_s, config.phase_reset_rad),
+            pd: pd_gains(&config),
+            initial_phase_rad: config.initial_phase_rad,
+            initial_stance: Leg::Left,
+        };
+        let controller = WalkingController::new(pattern, params)?;
+        let plant = BipedPlant::new(config.plant, false)?;
+        let dt = config.plant.timestep_s;
+        Ok(Self {
+            reward: RewardFunction::new(&config),
+            limits: Limits {
+                time_ticks: (config.time_limit_s / dt).round() as u64,
+                steps: config.step_limit,
+            },
+            config,
+            plant,
+            controller,
+            pending_torques: [0.0; 4],
+            ticks: 0,
+            touchdowns: 0,
+            status: Status::NotReset,
+            section: None,
+        })
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &WalkerConfig {
+        &self.config
+    }
+
+    /// The walking controller (its pattern, phase, stance leg, desired motion).
+    pub fn controller(&self) -> &WalkingController {
+        &self.controller
+    }
+
+    /// The plant (read-only: moving it would desynchronise the controller).
+    pub fn plant(&self) -> &BipedPlant {
+        &self.plant
+    }
+
+    /// The plant state `(q, q̇)`.
+    pub fn state(&self) -> (Coordinates, Coordinates) {
+        self.plant.state()
+    }
+
+    /// Whether the trial is over (or never started): `run_option` needs a `reset` first.
+    pub fn done(&self) -> bool {
+        self.status != Status::AtSection
+    }
+
+    /// Number of values `run_option` takes: 2 for `"hip_knee"`, 1 for `"knee"`.
+    pub fn action_len(&self) -> usize {
+        self.config.action.len()
+    }
+
+    /// Starts a trial: the initial state (with noise drawn from `seed`), then the initial step
+    /// (see [`super::initial_step`]) up to the first section, whose state it returns. The
+    /// result's rewards are those of the initial step (no action was taken). Identical seeds give
+    /// bit-identical trials.
+    ///
+    /// # Errors
+    /// Plant or controller errors (a diverged simulation, an initial posture below the ground).
+    /// If the state machine falls during its steps, the result has `fell` and the trial is over.
+    pub fn reset(&mut self, seed: u64) -> Result<SectionResult> {
+        self.status = Status::Over("reset failed".to_owned());
+        self.ticks = 0;
+        self.touchdowns = 0;
+        self.section = None;
+        self.plant.reset()?;
+        let noise = InitialNoise::draw(&self.config, seed);
+        let mut ret = OptionReturn::new(self.config.discount_per_step);
+        if self.config.state_machine_steps == 0 {
+            self.controller
+                .reset_to(self.config.initial_phase_rad, Leg::Left)?;
+            let (q, qd) =
+                pattern_start_state(&mut self.plant, &self.controller, &self.config, &noise)?;
+            self.plant.set_state(&q, &qd)?;
+            self.pending_torques = self.controller.tick(&self.plant.sense(), 0.0)?;
+        } else {
+            let (q, qd) = standing_start_state(&mut self.plant, &self.config, &noise)?;
+            self.plant.set_state(&q, &qd)?;
+            if let Some(result) = self.run_state_machine(&mut ret)? {
+                return Ok(result);
+            }
+        }
+        self.run(ret, false, 0.0)
+    }
+
+    /// The state machine's initial steps: until `state_machine_steps` touchdowns, then the
+    /// walking controller takes over at the phase reset of the last touchdown. Returns the
+    /// result if the trial ended during them.
+    fn run_state_machine(&mut self, ret: &mut OptionReturn) -> Result<Option<SectionResult>> {
+        let mut machine = StateMachineController::new(self.config.state_machine, Leg::Left, 0.0)?;
+        loop {
+            let reading = self.plant.sense();
+            let (torques, touchdown) = machine.tick(&reading)?;
+            if touchdown {
+                self.touchdowns += 1;
+                if self.touchdowns == self.config.state_machine_steps {
+                    let stance = machine.stance();
+                    let phase = self.config.phase_reset_rad + stance.phase_offset_rad();
+                    self.controller.reset_to(phase, stance)?;
+                    self.pending_torques = self.controller.tick(&reading, 0.0)?;
+                    return Ok(None);
+                }
+            }
+            self.plant.step(&torques)?;
+            self.ticks += 1;
+            let reading = self.plant.sense();
+            let fell = self.plant.hip_height_m() < self.config.fall_height_m;
+            let mut reward = self.reward.step(&torques, reading.hip_velocity_m_s[0]);
+            if fell {
+                reward += self.reward.fall();
+            }
+            ret.push(reward);
+            let timed_out = self.ticks >= self.limits.time_ticks;
+            if fell || timed_out {
+                return Ok(Some(self.finish(*ret, None, fell, timed_out, None, 0)));
+            }
+        }
+    }
+
+    /// One option: applies `u` (`[θ_hip, θ_knee]` for `"hip_knee"`, `[θ_knee]` for `"knee"`,
+    /// rad, added to the selected via-points of the swing leg, eq. 1-2 / 20) at the current
+    /// section and runs the 1 kHz loop — controller tick, plant step, reward, touchdown and
+    /// phase reset, fall check — until the next section, a fall, or the trial's time or step
+    /// limit. With `trace`, the result carries one row per tick.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a `u` of the wrong length or with a non-finite value
+    /// (nothing moves); [`Error::TrialOver`] before a reset or after the trial ended;
+    /// [`Error::SimulationDiverged`] if the physics fails (the trial is then over).
+    pub fn run_option(&mut self, u: &[f64], trace: bool) -> Result<SectionResult> {
+        let action = self.action(u)?;
+        match &self.status {
+            Status::AtSection => {}
+            Status::NotReset => return Err(Error::TrialOver("never reset".to_owned())),
+            Status::Over(why) => return Err(Error::TrialOver(why.clone())),
+        }
+        self.controller.set_action(action)?;
+        self.status = Status::Over("the last option failed".to_owned());
+        let ret = OptionReturn::new(self.config.discount_per_step);
+        self.run(ret, trace, self.reward.half_cycle())
+    }
+
+    /// Checks `u` and turns it into the controller's action.
+    fn action(&self, u: &[f64]) -> Result<Action> {
+        let expected = self.config.action.len();
+        if u.len() != expected {
+            return Err(Error::invalid(
+                "u",
+                format!("{} values", u.len()),
+                &format!(
+                    "{expected} value(s) for action {:?}",
+                    super::config::action_name(self.config.action)
+                ),
+            ));
+        }
+        if let Some(bad) = u.iter().find(|v| !v.is_finite()) {
+            return Err(Error::invalid("u", bad, "finite offsets in rad"));
+        }
+        Ok(match self.config.action {
+            ActionKind::HipKnee => Action {
+                hip_rad: u[0],
+                knee_rad: u[1],
+            },
+            ActionKind::Knee => Action {
+                hip_rad: 0.0,
+                knee_rad: u[0],
+            },
+        })
+    }
+
+    /// The pattern loop from the current state to the next section or the end of the trial;
+    /// `section_reward` is paid on reaching the section.
+    fn run(
+        &mut self,
+        mut ret: OptionReturn,
+        trace: bool,
+        section_reward: f64,
+    ) -> Result<SectionResult> {
+        let dt = self.config.plant.timestep_s;
+        let omega = self.controller.params().oscillator.frequency_rad_s;
+        let mut rows = trace.then(Trace::default);
+        let start_ticks = self.ticks;
+        loop {
+            let torques = self.pending_torques;
+            self.plant.step(&torques)?;
+            self.ticks += 1;
+            let reading = self.plant.sense();
+            let fell = self.plant.hip_height_m() < self.config.fall_height_m;
+            let mut reward = self.reward.step(&torques, reading.hip_velocity_m_s[0]);
+            if fell {
+                ret.push(reward + self.reward.fall());
+                return Ok(self.finish(ret, rows, true, false, None, start_ticks));
+            }
+            let stance = self.controller.stance();
+            self.pending_torques = self.controller.tick(&reading, dt)?;
+            if self.controller.stance() != stance {
+                self.touchdowns += 1;
+            }
+            if let Some(rows) = rows.as_mut() {
+                let state = self.plant.state();
+                record(
+                    rows,
+                    &self.controller,
+                    &reading,
+                    state,
+                    self.pending_torques,
+                    omega,
+                );
+            }
+            let section = self.controller.section_crossed();
+            if section.is_some() {
+                reward += section_reward;
+            }
+            ret.push(reward);
+            let timed_out = self.ticks >= self.limits.time_ticks
+                || (self.limits.steps > 0 && self.touchdowns >= self.limits.steps);
+            if section.is_some() || timed_out {
+                return Ok(self.finish(ret, rows, false, timed_out, section, start_ticks));
+            }
+        }
+    }
+
+    /// The result at the current state of the option that started at tick `start_ticks`;
+    /// updates the status.
+    fn finish(
+        &mut self,
+        ret: OptionReturn,
+        trace: Option<Trace>,
+        fell: bool,
+        timed_out: bool,
+        section: Option<Section>,
+        start_ticks: u64,
+    ) -> SectionResult {
+        let (d, d_dot) = self.plant.stance_state(self.controller.stance());
+        self.section = section;
+        self.status = if fell {
+            Status::Over("the robot fell".to_owned())
+        } else if timed_out {
+            Status::Over("the time or step limit was reached".to_owned())
+        } else {
+            Status::AtSection
+        };
+        SectionResult {
+            x: [d, d_dot],
+            section,
+            discounted_reward: ret.discounted,
+            discount: ret.discount,
+            reward: ret.undiscounted,
+            ticks: self.ticks - start_ticks,
+            fell,
+            timed_out,
+            time_s: self.plant.time_s(),
+            steps: self.touchdowns,
+            hip_position_m: self.plant.hip_position_m(),
+            trace,
+        }
+    }
+}
+
+/// Appends one tick to the trace.
+fn record(
+    rows: &mut Trace,
+    controller: &WalkingController,
+    reading: &SensorReading,
+    (q, qd): (Coordinates, Coordinates),
+    torques: [f64; 4],
+    omega: f64,
+) {
+    let phase = controller.phase_rad();
+    rows.time_s.push(reading.time_s);
+    rows.q.push(q);
+    rows.qd.push(qd);
+    rows.torques_n_m.push(torques);
+    rows.phase_rad.push(phase);
+    rows.stance.push(controller.stance());
+    rows.desired_rad.push(controller.desired(phase, 0));
+    rows.desired_velocity_rad_s
+        .push(controller.desired(phase, 1).map(|v| v * omega));
+    rows.desired_acceleration_rad_s2
+        .push(controller.desired(phase, 2).map(|a| a * omega * omega));
+    rows.foot_contact.push(reading.foot_contact);
+}
+
+/// The configured PD gains.
+fn pd_gains(config: &WalkerConfig) -> PdGains {
+    PdGains {
+        position_gain_n_m_per_rad: config.position_gain,
+        stance_knee_position_gain_n_m_per_rad: config.stance_knee_position_gain,
+        velocity_gain_n_m_s_per_rad: config.velocity_gain,
+        torque_limit_n_m: (config.torque_limit_n_m > 0.0).then_some(config.torque_limit_n_m),
+    }
+}
+
+/// The nominal pattern of `config`.
+fn nominal_pattern(config: &WalkerConfig) -> Result<NominalPattern> {
+    match config.pattern {
+        PatternSource::Human => {
+            let options = crate::pattern::CsvOptions {
+                tolerance_rad: config.via_point_tolerance_rad,
+                ..crate::pattern::CsvOptions::human(config.human_scale)
+            };
+            NominalPattern::from_csv_str(crate::pattern::HUMAN_GAIT_CSV, &options)
+        }
+        PatternSource::StateMachine => {
+            let options = RecordingOptions {
+                initial_hip_velocity_m_s: config.initial_hip_velocity_m_s,
+                ..RecordingOptions::default()
+            };
+            record_gait(
+                &config.plant,
+                &config.state_machine,
+                &options,
+                config.fall_height_m,
+            )?
+            .pattern(config.via_point_tolerance_rad)
+        }
+    }
+}
+
+/// Every joint the action moves must have selected via-points.
+fn check_selection(pattern: &NominalPattern, action: ActionKind) -> Result<()> {
+    let kinds: &[JointKind] = match action {
+        ActionKind::HipKnee => &[JointKind::Hip, JointKind::Knee],
+        ActionKind::Knee => &[JointKind::Knee],
+    };
+    for &kind in kinds {
+        if pattern.joint(kind).selected().is_empty() {
+            return Err(Error::invalid(
+                "pattern",
+                format!("no selected {kind:?} via-point"),
+                "a pattern with via-points in the late swing of every joint the action moves",
+            ));
+        }
+    }
+    Ok(())
+}
