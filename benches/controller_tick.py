@@ -6,6 +6,7 @@ Run: python benches/controller_tick.py
 import time
 
 import numpy as np
+
 import pmrl
 
 

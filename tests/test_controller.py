@@ -3,8 +3,9 @@
 import math
 
 import numpy as np
-import pmrl
 import pytest
+
+import pmrl
 
 DT = 0.001
 OMEGA = 2 * math.pi / 0.9

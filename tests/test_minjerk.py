@@ -3,9 +3,10 @@
 from pathlib import Path
 
 import numpy as np
-import pmrl
 import pytest
 from scipy.interpolate import make_interp_spline
+
+import pmrl
 
 HUMAN_CSV = Path(__file__).parents[1] / "crates" / "biped_sim" / "data" / "human_gait_hip_knee.csv"
 

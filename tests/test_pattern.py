@@ -3,8 +3,9 @@
 from pathlib import Path
 
 import numpy as np
-import pmrl
 import pytest
+
+import pmrl
 
 HUMAN_CSV = Path(__file__).parents[1] / "crates" / "biped_sim" / "data" / "human_gait_hip_knee.csv"
 TOL_DEG = 1.0
