@@ -13,16 +13,24 @@ from pmrl._core import (
     BipedSim,
     MinJerk,
     NominalPattern,
+    SectionResult,
+    Walker,
+    WalkerTrace,
     WalkingController,
     __version__,
     detect_via_points,
+    record_state_machine_gait,
 )
 
 __all__ = [
     "BipedSim",
     "MinJerk",
     "NominalPattern",
+    "SectionResult",
+    "Walker",
+    "WalkerTrace",
     "WalkingController",
     "__version__",
     "detect_via_points",
+    "record_state_machine_gait",
 ]

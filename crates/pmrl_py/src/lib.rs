@@ -9,6 +9,7 @@ mod errors;
 mod minjerk;
 mod pattern;
 mod plant;
+mod walker;
 
 use pyo3::prelude::*;
 
@@ -20,5 +21,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     pattern::register(m)?;
     controller::register(m)?;
     plant::register(m)?;
+    walker::register(m)?;
     Ok(())
 }
