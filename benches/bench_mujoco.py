@@ -6,6 +6,11 @@ Both: dt = 1 ms, Table I masses/inertias/lengths and pmrl's documented centres o
 3 cm round feet, a planar robot (slide x, slide z, four hinges; no trunk pitch, as the boom),
 position-type PD actuators with kp = 4 (hips) / 9 (knees) and kv = 0.1, single thread.
 
+The "walker" row compares the whole simulated trial loop: pmrl.Walker.run_option (controller
+tick, Rapier step, reward, touchdown and fall checks, in Rust; one Python call per half cycle)
+over a 15 s walking trial, against MuJoCo's rollout of the same number of steps tracking the
+desired angles that trial produced (MuJoCo's side has no controller, so it does less work).
+
 Run: python benches/bench_mujoco.py [--steps 20000] [--repeats 5]
 """
 
@@ -86,6 +91,18 @@ def targets_for(steps: int, q0: np.ndarray, scenario: str) -> np.ndarray:
     return standing + swing
 
 
+WALKING_OFFSET = (0.4, -0.2)  # a constant offset that walks the whole 15 s trial
+
+
+def walker_trial(walker: pmrl.Walker, trace: bool = False) -> list:
+    """One trial with the walking offset; the results of every option."""
+    walker.reset(0)
+    results = [walker.run_option(WALKING_OFFSET, trace=trace)]
+    while not results[-1].done:
+        results.append(walker.run_option(WALKING_OFFSET, trace=trace))
+    return results
+
+
 def best_rate(run, steps: int, repeats: int) -> float:
     """Steps per second of the fastest of `repeats` runs (the least disturbed by other load)."""
     best = float("inf")
@@ -136,6 +153,23 @@ def main() -> None:
         state, _ = rollout.rollout(model, data, initial, control)
         mujoco_hip = state[0, -1, 2]  # state = [time, qpos..., ...]; qpos[1] is the height
         print(f"{'':10s} final hip height: pmrl {final[1]:.4f} m, mujoco {mujoco_hip:.4f} m")
+
+    walker = pmrl.Walker()
+    traced = walker_trial(walker, trace=True)
+    desired = np.vstack([r.trace.desired for r in traced])
+    walker_steps = len(desired)
+    walker_control = desired[None, :, :]
+
+    def run_walker():
+        walker_trial(walker)
+
+    def run_mujoco_walker():
+        rollout.rollout(model, data, initial, walker_control)
+
+    pmrl_rate = best_rate(run_walker, walker_steps, args.repeats)
+    mujoco_rate = best_rate(run_mujoco_walker, walker_steps, args.repeats)
+    print(f"{'walker':10s} {pmrl_rate:14,.0f} {mujoco_rate:15,.0f} {pmrl_rate / mujoco_rate:7.2f}")
+    print(f"{'':10s} ({walker_steps} steps: one 15 s trial, {len(traced)} options)")
 
 
 if __name__ == "__main__":
