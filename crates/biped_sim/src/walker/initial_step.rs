@@ -60,8 +60,8 @@ impl InitialNoise {
     }
 }
 
-/// The initial state of the pattern start (see the module docs), for a plant built from
-/// `config.plant` and the walking controller that will run it.
+/// Places `plant` (built from `config.plant`) at the initial state of the pattern start (see
+/// the module docs) for the walking controller that will run it, and returns that state.
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] naming `initial_phase_rad` if the posture puts the right foot
@@ -111,9 +111,9 @@ pub fn pattern_start_state(
     Ok((q, qd))
 }
 
-/// The standing start of the state machine: the plant's double-support standing state (left
-/// foot ahead) with the joint-angle noise, lowered or raised so that the lower foot touches the
-/// ground, pushed forward at the configured hip velocity.
+/// Places `plant` at the standing start of the state machine, and returns it: the plant's
+/// double-support standing state (left foot ahead) with the joint-angle noise, lowered or raised
+/// so that the lower foot touches the ground, pushed forward at the configured hip velocity.
 ///
 /// # Errors
 /// Plant errors only.

@@ -147,13 +147,11 @@ impl Walker {
         if self.config.state_machine_steps == 0 {
             self.controller
                 .reset_to(self.config.initial_phase_rad, Leg::Left)?;
-            let (q, qd) =
-                pattern_start_state(&mut self.plant, &self.controller, &self.config, &noise)?;
-            self.plant.set_state(&q, &qd)?;
+            // Leaves the plant at the initial state.
+            pattern_start_state(&mut self.plant, &self.controller, &self.config, &noise)?;
             self.pending_torques = self.controller.tick(&self.plant.sense(), 0.0)?;
         } else {
-            let (q, qd) = standing_start_state(&mut self.plant, &self.config, &noise)?;
-            self.plant.set_state(&q, &qd)?;
+            standing_start_state(&mut self.plant, &self.config, &noise)?;
             if let Some(result) = self.run_state_machine(&mut ret)? {
                 return Ok(result);
             }
