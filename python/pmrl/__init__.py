@@ -14,9 +14,13 @@ from pmrl._core import (
     BipedSim,
     MinJerk,
     NominalPattern,
+    SectionResult,
+    Walker,
+    WalkerTrace,
     WalkingController,
     __version__,
     detect_via_points,
+    record_state_machine_gait,
 )
 from pmrl._fields import ConfigError
 from pmrl.config import PRESETS, Config, TrialConfig, load_config
@@ -25,21 +29,25 @@ from pmrl.learner_config import LearnerConfig
 from pmrl.schedules import LinearDecaySigma
 
 __all__ = [
-    "PRESETS",
-    "RFWR",
     "BipedSim",
     "Config",
     "ConfigError",
-    "LearnStep",
+    "detect_via_points",
     "LearnerConfig",
+    "LearnStep",
     "LinearDecaySigma",
+    "load_config",
     "MinJerk",
     "NominalPattern",
     "PoincareLearner",
+    "PRESETS",
+    "record_state_machine_gait",
+    "RFWR",
+    "SectionResult",
     "SectionTransition",
     "TrialConfig",
+    "Walker",
+    "WalkerTrace",
     "WalkingController",
     "__version__",
-    "detect_via_points",
-    "load_config",
 ]
