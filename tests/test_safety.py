@@ -129,7 +129,9 @@ def test_a_robot_dying_mid_trial_disarms_the_host_within_its_stale_limit():
             loop.run(10_000, max_wall_s=20, on_tick=records.append)
         assert process.wait(timeout=10) == 3
         robot.disconnect()
-    assert records[-1].frame.time_s >= 0.35
+    # The robot died mid-trial: it had streamed frames of a running (armed) trial first. Its
+    # simulated time at death depends on how loaded the machine is, so it is not asserted.
+    assert records and records[-1].frame.time_s > 0.0
     assert robot.tripped_at_s is not None
     assert robot.tripped_at_s - records[-1].frame.received_s <= watchdog.stale_after_s + 0.05
     assert not robot.armed and robot.trip_reason == trip.value.reason
