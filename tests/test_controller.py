@@ -1,5 +1,6 @@
 """pmrl.WalkingController fed synthetic sensor streams."""
 
+import inspect
 import math
 
 import numpy as np
@@ -147,13 +148,13 @@ def snapshot(c: pmrl.WalkingController):
 )
 def test_bad_tick_input_raises_value_error_and_leaves_the_state_unchanged(change, argument):
     c = pmrl.WalkingController()
-    for k in range(1, 100):
+    for k in range(1, 200):
         tick(c, k, [True, False])
     state = snapshot(c)
     good = {
-        "time": 0.1,
-        "joint_angles": angles(100),
-        "joint_velocities": velocities(100),
+        "time": 0.2,
+        "joint_angles": angles(200),
+        "joint_velocities": velocities(200),
         "foot_contact": [True, True],
         "hip_position": [0.0, 0.45],
         "hip_velocity": [0.3, 0.0],
@@ -174,6 +175,9 @@ def test_bad_parameters_and_actions_raise_value_error_naming_them():
         ({"torque_limit": 0.0}, "torque_limit"),
         ({"initial_stance": "middle"}, "initial_stance"),
         ({"initial_phase": 7.0}, "initial_phase"),
+        ({"min_swing": -0.01}, "min_swing"),
+        ({"min_swing": math.nan}, "min_swing"),
+        ({"min_swing": 0.45}, "min_swing"),
     ]:
         with pytest.raises(ValueError, match=argument):
             pmrl.WalkingController(**kwargs)
@@ -194,3 +198,23 @@ def test_reset_returns_to_the_initial_state():
     assert snapshot(c) == fresh
     c.reset(phase=2.0, stance="right")
     assert (c.phase, c.stance) == (2.0, "right")
+
+
+def test_min_swing_debounces_touchdowns_and_defaults_to_the_walkers_value():
+    """A swing-foot contact 30 ms after the last touchdown is a bounce (no stance switch, no
+    phase reset) unless ``min_swing`` is 0; one 0.2 s after it is a touchdown."""
+    default = inspect.signature(pmrl.WalkingController).parameters["min_swing"].default
+    assert default == pmrl.Walker.default_config()["min_swing_s"]
+    assert default == pmrl.Walker.default_config("robot")["min_swing_s"]
+    for min_swing, bounce_counts in [(default, False), (0.0, True)]:
+        c = pmrl.WalkingController(min_swing=min_swing)
+        for k in range(1, 30):
+            tick(c, k, [True, False])
+        tick(c, 30, [True, True])
+        assert (c.stance == "right") == bounce_counts
+        if not bounce_counts:
+            assert c.phase == pytest.approx(0.7 + 30 * DT * c.omega)
+            for k in range(31, 200):
+                tick(c, k, [True, False])
+            tick(c, 200, [True, True])
+            assert c.stance == "right" and c.phase == math.pi + 0.7

@@ -93,6 +93,7 @@ class WalkingController:
         torque_limit: float | None = None,
         initial_phase: float | None = None,
         initial_stance: Literal["left", "right"] = "left",
+        min_swing: float = 0.15,
     ) -> WalkingController: ...
     def tick(
         self,

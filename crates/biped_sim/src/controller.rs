@@ -6,17 +6,20 @@
 //! 2. after each tick, `section_crossed()`: `Some(section)` ends the current option; the walker
 //!    observes the state, then calls `set_action(u)` before the next tick to start the next one.
 //!
-//! Per tick: a touchdown (rising edge of the swing foot's contact, see [`StanceTracker`]) makes
-//! that leg the stance leg and resets the phase; otherwise the phase advances by ω·dt. The
+//! Per tick: a touchdown (rising edge of the swing foot's contact at least
+//! [`ControllerParams::min_swing_s`] after the last touchdown, see [`StanceTracker`]) makes that
+//! leg the stance leg and resets the phase; otherwise the phase advances by ω·dt. The
 //! desired angles are the (modulated) pattern at the new phase and the torques eq. 11 with the
 //! stance knee's gain. `tick` does not allocate.
 
-use crate::gait::{leg_phase, Leg, Section};
+use std::f64::consts::PI;
+
+use crate::gait::{leg_phase, wrap_phase, Leg, Section};
 use crate::modulation::{Action, Modulation};
 use crate::oscillator::{check_phase, OscillatorParams, PhaseOscillator};
 use crate::pattern::{JointKind, NominalPattern};
 use crate::pd::PdGains;
-use crate::stance::StanceTracker;
+use crate::stance::{StanceTracker, DEFAULT_MIN_SWING_S};
 use crate::{Error, Result, SensorReading};
 
 /// Parameters of the [`WalkingController`], validated by [`WalkingController::new`].
@@ -31,6 +34,11 @@ pub struct ControllerParams {
     pub initial_phase_rad: f64,
     /// Stance leg after [`WalkingController::reset`]. Default left, matching the initial phase.
     pub initial_stance: Leg,
+    /// Touchdown debounce, s, in [0, T/2): a rising edge of the swing foot's contact earlier
+    /// than this after the last touchdown is a bounce or a scuff, not a touchdown (no phase
+    /// reset, no stance switch). Default [`DEFAULT_MIN_SWING_S`] (0.15 s); 0 counts every
+    /// rising edge. See [`StanceTracker`] for why it is timed from the last touchdown.
+    pub min_swing_s: f64,
 }
 
 impl ControllerParams {
@@ -51,6 +59,7 @@ impl ControllerParams {
             pd: PdGains::paper(),
             initial_phase_rad: oscillator.reset_phase_rad,
             initial_stance: Leg::Left,
+            min_swing_s: DEFAULT_MIN_SWING_S,
         }
     }
 
@@ -59,7 +68,16 @@ impl ControllerParams {
         self.oscillator.validate()?;
         self.pd.validate()?;
         check_phase(self.initial_phase_rad)
-            .map_err(|_| Error::invalid("initial_phase", self.initial_phase_rad, "[0, 2π) rad"))
+            .map_err(|_| Error::invalid("initial_phase", self.initial_phase_rad, "[0, 2π) rad"))?;
+        let half_period_s = PI / self.oscillator.frequency_rad_s;
+        if !(0.0..half_period_s).contains(&self.min_swing_s) {
+            return Err(Error::invalid(
+                "min_swing_s",
+                self.min_swing_s,
+                &format!("a time in [0, {half_period_s}) s (shorter than half the gait period)"),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -99,6 +117,14 @@ pub struct ControllerSnapshot {
     pub last_section: Option<SectionCrossing>,
 }
 
+/// Time since `stance`'s touchdown implied by gait phase `phase_rad`, s: that leg's phase was
+/// φ_reset at its touchdown and has advanced at ω since.
+fn swing_time_at(params: &ControllerParams, phase_rad: f64, stance: Leg) -> f64 {
+    let oscillator = &params.oscillator;
+    wrap_phase(leg_phase(phase_rad, stance) - oscillator.reset_phase_rad)
+        / oscillator.frequency_rad_s
+}
+
 /// The walking controller: phase oscillator, modulated nominal pattern, stance tracking and PD.
 #[derive(Debug, Clone)]
 pub struct WalkingController {
@@ -120,7 +146,11 @@ impl WalkingController {
             pattern,
             params,
             oscillator,
-            stance: StanceTracker::new(params.initial_stance),
+            stance: StanceTracker::new(
+                params.initial_stance,
+                params.min_swing_s,
+                swing_time_at(&params, params.initial_phase_rad, params.initial_stance),
+            ),
             modulation: None,
             section_crossed: None,
             last_section: None,
@@ -134,7 +164,7 @@ impl WalkingController {
     /// bad `dt_s`) the state is unchanged.
     pub fn tick(&mut self, reading: &SensorReading, dt_s: f64) -> Result<[f64; 4]> {
         self.check(reading, dt_s)?;
-        let touchdown = self.stance.update(reading.foot_contact);
+        let touchdown = self.stance.update(reading.foot_contact, dt_s);
         self.section_crossed = self.oscillator.step(dt_s, touchdown);
         if let Some(section) = self.section_crossed {
             self.modulation = None;
@@ -202,13 +232,16 @@ impl WalkingController {
     }
 
     /// Back to the initial state of the parameters: phase, stance leg, no modulation, no
-    /// section crossed, both feet counted as in contact.
+    /// section crossed, both feet counted as in contact, and the swing time that the phase
+    /// implies (0 at the default φ_reset: the stance leg has just touched down).
     pub fn reset(&mut self) {
         self.reset_with(self.params.initial_phase_rad, self.params.initial_stance);
     }
 
     /// Like [`Self::reset`] but at phase `phase_rad` ∈ [0, 2π) with `stance` as the stance leg.
-    /// On error the state is unchanged.
+    /// The swing time (for the touchdown debounce) is the one the phase implies: the time the
+    /// stance leg's phase took from φ_reset, its value at that leg's touchdown, to here. On
+    /// error the state is unchanged.
     pub fn reset_to(&mut self, phase_rad: f64, stance: Leg) -> Result<()> {
         check_phase(phase_rad)?;
         self.reset_with(phase_rad, stance);
@@ -217,7 +250,11 @@ impl WalkingController {
 
     fn reset_with(&mut self, phase_rad: f64, stance: Leg) {
         self.oscillator.restart(phase_rad);
-        self.stance = StanceTracker::new(stance);
+        self.stance = StanceTracker::new(
+            stance,
+            self.params.min_swing_s,
+            swing_time_at(&self.params, phase_rad, stance),
+        );
         self.modulation = None;
         self.section_crossed = None;
         self.last_section = None;

@@ -76,7 +76,8 @@ fn touchdowns_reset_the_phase_exactly_and_switch_the_stance_knee_gain() {
     let mut c = controller(ControllerParams::simulation());
     let pattern = c.pattern().clone();
     // Left stance; right foot in the air from tick 1, lands at tick 300; left lifts at 350 and
-    // lands at 700; the stance foot bounces in between (ignored).
+    // lands at 700; the stance foot bounces in between (ignored), and so does the swinging left
+    // foot at tick 360 (60 ms after the right touchdown, inside the 0.15 s debounce).
     let contacts = |tick: usize| -> [bool; 2] {
         let left = !(350..700).contains(&tick) || tick == 360;
         let right = tick >= 300 || tick == 0;
@@ -96,10 +97,9 @@ fn touchdowns_reset_the_phase_exactly_and_switch_the_stance_knee_gain() {
             "tick {tick}"
         );
     }
-    // Tick 360's left contact is a rising edge while left swings: an early touchdown.
     assert_eq!(
         stance_changes,
-        vec![(300, Leg::Right, PI + 0.7), (360, Leg::Left, 0.7)]
+        vec![(300, Leg::Right, PI + 0.7), (700, Leg::Left, 0.7)]
     );
 }
 
@@ -168,7 +168,11 @@ fn a_backward_reset_does_not_report_the_same_section_twice() {
 
 #[test]
 fn an_early_touchdown_that_jumps_over_a_section_reports_it() {
-    let mut c = controller(ControllerParams::simulation());
+    // 0.09 s after the right touchdown: only without the debounce is this a touchdown.
+    let mut c = controller(ControllerParams {
+        min_swing_s: 0.0,
+        ..ControllerParams::simulation()
+    });
     c.reset_to(4.5, Leg::Right).unwrap();
     c.tick(&reading(1, [false, true]), DT).unwrap();
     c.tick(&reading(2, [true, true]), DT).unwrap();
@@ -245,7 +249,7 @@ fn zero_actions_reproduce_the_nominal_bit_for_bit() {
 #[test]
 fn bad_inputs_are_rejected_and_leave_the_state_unchanged() {
     let mut c = controller(ControllerParams::simulation());
-    for tick in 1..50 {
+    for tick in 1..200 {
         c.tick(&reading(tick, [true, false]), DT).unwrap();
     }
     let before = c.snapshot();
@@ -253,18 +257,18 @@ fn bad_inputs_are_rejected_and_leave_the_state_unchanged() {
         Error::InvalidParameter { name, .. } => name,
         other => panic!("unexpected {other:?}"),
     };
-    let mut r = reading(50, [true, true]);
+    let mut r = reading(200, [true, true]);
     r.joint_angles_rad[2] = f64::NAN;
     assert_eq!(name(c.tick(&r, DT).unwrap_err()), "joint_angles");
-    let mut r = reading(50, [true, true]);
+    let mut r = reading(200, [true, true]);
     r.hip_velocity_m_s[0] = f64::INFINITY;
     assert_eq!(name(c.tick(&r, DT).unwrap_err()), "hip_velocity");
     assert_eq!(
-        name(c.tick(&reading(50, [true, true]), -DT).unwrap_err()),
+        name(c.tick(&reading(200, [true, true]), -DT).unwrap_err()),
         "dt"
     );
     assert_eq!(
-        name(c.tick(&reading(50, [true, true]), 0.45).unwrap_err()),
+        name(c.tick(&reading(200, [true, true]), 0.45).unwrap_err()),
         "dt"
     );
     assert_eq!(
@@ -280,8 +284,8 @@ fn bad_inputs_are_rejected_and_leave_the_state_unchanged() {
     assert_eq!(name(c.reset_to(TAU, Leg::Left).unwrap_err()), "phase");
     assert_eq!(c.snapshot(), before);
     // The rejected readings (right foot down) were not recorded: the next accepted one is the
-    // right touchdown.
-    c.tick(&reading(50, [true, true]), DT).unwrap();
+    // right touchdown (0.2 s into the swing, past the debounce).
+    c.tick(&reading(200, [true, true]), DT).unwrap();
     assert_eq!(c.stance(), Leg::Right);
     assert_eq!(c.phase_rad(), PI + 0.7);
 }
@@ -308,6 +312,11 @@ fn parameters_are_validated_at_construction() {
     let mut p = ControllerParams::simulation();
     p.initial_phase_rad = -0.1;
     assert_eq!(name(p), "initial_phase");
+    for bad in [-0.01, 0.45, f64::NAN] {
+        let mut p = ControllerParams::simulation();
+        p.min_swing_s = bad;
+        assert_eq!(name(p), "min_swing_s", "{bad}");
+    }
 }
 
 #[test]

@@ -19,7 +19,9 @@ use crate::pattern::{desired_array, NominalPattern};
 /// ``period`` T in s (ω = 2π/T), ``reset_phase`` φ_reset in rad (set at left touchdown,
 /// π + φ_reset at right touchdown), gains in N·m/rad (``stance_knee_position_gain`` for the
 /// stance leg's knee) and N·m·s/rad, ``torque_limit`` in N·m or None, the state after
-/// ``reset()``: ``initial_phase`` (default φ_reset) and ``initial_stance``. ``pattern``
+/// ``reset()``: ``initial_phase`` (default φ_reset) and ``initial_stance``; ``min_swing`` in s,
+/// in [0, T/2): the touchdown debounce (a swing-foot contact earlier than this after the last
+/// touchdown is a bounce or scuff and is ignored; 0 counts every rising edge). ``pattern``
 /// defaults to ``NominalPattern.human()``.
 ///
 /// Per control tick call ``tick(...)``; when ``section_crossed`` is not None after it, observe
@@ -86,7 +88,7 @@ fn to_numpy<'py>(py: Python<'py>, values: [f64; 4]) -> Bound<'py, PyArray1<f64>>
 #[pymethods]
 impl WalkingController {
     #[new]
-    #[pyo3(signature = (pattern=None, *, period=0.9, reset_phase=0.7, position_gain=4.0, stance_knee_position_gain=9.0, velocity_gain=0.1, torque_limit=None, initial_phase=None, initial_stance="left"))]
+    #[pyo3(signature = (pattern=None, *, period=0.9, reset_phase=0.7, position_gain=4.0, stance_knee_position_gain=9.0, velocity_gain=0.1, torque_limit=None, initial_phase=None, initial_stance="left", min_swing=0.15))]
     #[allow(clippy::too_many_arguments)] // mirrors the Python keyword arguments
     fn new(
         pattern: Option<&NominalPattern>,
@@ -98,9 +100,13 @@ impl WalkingController {
         torque_limit: Option<f64>,
         initial_phase: Option<f64>,
         initial_stance: &str,
+        min_swing: f64,
     ) -> PyResult<Self> {
         if !(period.is_finite() && period > 0.0) {
             return Err(invalid("period", period, "a finite gait period > 0 s"));
+        }
+        if !(min_swing.is_finite() && min_swing >= 0.0) {
+            return Err(invalid("min_swing", min_swing, "a finite time >= 0 s"));
         }
         let params = ControllerParams {
             oscillator: OscillatorParams::from_period(period, reset_phase),
@@ -112,6 +118,7 @@ impl WalkingController {
             },
             initial_phase_rad: initial_phase.unwrap_or(reset_phase),
             initial_stance: leg(initial_stance, "initial_stance")?,
+            min_swing_s: min_swing,
         };
         let pattern = match pattern {
             Some(p) => p.inner.clone(),
@@ -126,8 +133,8 @@ impl WalkingController {
     /// 4 each in ``[hip_L, knee_L, hip_R, knee_R]`` order; ``foot_contact`` two booleans
     /// ``[left, right]``; ``hip_position`` [x, y] m and ``hip_velocity`` [ẋ, ẏ] m/s (carried
     /// for the walker, not used by the control law); ``dt`` s in [0, T/2): the phase advance.
-    /// A rising edge of the swing foot's contact is a touchdown: stance switches and the phase
-    /// resets. Returns the torques (N·m, shape (4,)). On error the state is unchanged.
+    /// A rising edge of the swing foot's contact at least ``min_swing`` s after the last
+    /// touchdown is a touchdown: stance switches and the phase resets. Returns the torques (N·m, shape (4,)). On error the state is unchanged.
     #[allow(clippy::too_many_arguments)] // one argument per sensor field
     fn tick<'py>(
         &mut self,

@@ -25,8 +25,10 @@ pub struct StateMachineParams {
     pub extend_hip_threshold_rad: f64,
     /// Knee target while extending for touchdown, rad.
     pub extend_knee_rad: f64,
-    /// Contacts of the swing foot earlier than this after its liftoff are ignored, s (a toe
-    /// scuff at liftoff is not a touchdown).
+    /// Contacts of the swing foot earlier than this after the touchdown that started its swing
+    /// are ignored, s (a toe scuff or a bounce at liftoff is not a touchdown). Timed from that
+    /// touchdown, not from the foot's last liftoff, for the reasons given in
+    /// [`crate::stance::StanceTracker`], whose default debounce is the same 0.15 s.
     pub min_swing_time_s: f64,
     /// PD gains (eq. 11).
     pub pd: PdGains,

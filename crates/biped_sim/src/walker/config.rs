@@ -96,6 +96,8 @@ pub struct WalkerConfig {
     pub period_s: f64,
     /// φ_reset, rad.
     pub phase_reset_rad: f64,
+    /// Touchdown debounce of the walking controller, s.
+    pub min_swing_s: f64,
     /// PD position gain k, N·m/rad.
     pub position_gain: f64,
     /// PD position gain of the stance knee, N·m/rad.
@@ -149,9 +151,10 @@ impl Default for WalkerConfig {
 }
 
 /// Walker keys: `(key, unit, doc)`, in the order of [`WalkerConfig::entries`].
-const WALKER_KEYS: [(&str, &str, &str); 24] = [
+const WALKER_KEYS: [(&str, &str, &str); 25] = [
     ("period_s", "s", "Gait period T of the phase oscillator (ω = 2π/T): 0.9 s in the paper's simulation (§III), 0.84 s on its robot (§IV)."),
     ("phase_reset_rad", "rad", "φ_reset: the phase set at left touchdown (π + φ_reset at right): 0.7 rad in simulation (§II-C), 0.3 on the robot (§IV)."),
+    ("min_swing_s", "s", "Touchdown debounce, in [0, T/2): a rising edge of the swing foot's contact earlier than this after the last touchdown is a bounce or a scuff (no phase reset, no stance switch; the paper states no rule). 0.15 s: the simulated swing foot scuffs the ground up to 0.094 s after the other foot's touchdown, real steps take at least 0.3 s (see biped_sim::stance)."),
     ("position_gain", "N*m/rad", "PD position gain k of eq. 11 for every joint but the stance knee (paper: 4.0)."),
     ("stance_knee_position_gain", "N*m/rad", "PD position gain of the stance leg's knee (paper: 9.0)."),
     ("velocity_gain", "N*m*s/rad", "PD velocity gain b of eq. 11 (paper: 0.1)."),
@@ -197,6 +200,7 @@ impl WalkerConfig {
             state_machine: StateMachineParams::default(),
             period_s: 0.9,
             phase_reset_rad: 0.7,
+            min_swing_s: crate::stance::DEFAULT_MIN_SWING_S,
             position_gain: 4.0,
             stance_knee_position_gain: 9.0,
             velocity_gain: 0.1,
@@ -298,6 +302,7 @@ impl WalkerConfig {
         Some(match key {
             "period_s" => number(self.period_s),
             "phase_reset_rad" => number(self.phase_reset_rad),
+            "min_swing_s" => number(self.min_swing_s),
             "position_gain" => number(self.position_gain),
             "stance_knee_position_gain" => number(self.stance_knee_position_gain),
             "velocity_gain" => number(self.velocity_gain),
@@ -356,6 +361,7 @@ impl WalkerConfig {
                 let slot = match key {
                     "period_s" => &mut self.period_s,
                     "phase_reset_rad" => &mut self.phase_reset_rad,
+                    "min_swing_s" => &mut self.min_swing_s,
                     "position_gain" => &mut self.position_gain,
                     "stance_knee_position_gain" => &mut self.stance_knee_position_gain,
                     "velocity_gain" => &mut self.velocity_gain,
@@ -433,7 +439,7 @@ impl WalkerConfig {
                 }
             }
         }
-        let checks: [(&str, f64, bool, &str); 16] = [
+        let checks: [(&str, f64, bool, &str); 17] = [
             (
                 "period_s",
                 self.period_s,
@@ -445,6 +451,12 @@ impl WalkerConfig {
                 self.phase_reset_rad,
                 (0.0..PI).contains(&self.phase_reset_rad),
                 "a phase in [0, π) rad",
+            ),
+            (
+                "min_swing_s",
+                self.min_swing_s,
+                (0.0..self.period_s / 2.0).contains(&self.min_swing_s),
+                "a time in [0, period_s / 2) s",
             ),
             (
                 "position_gain",

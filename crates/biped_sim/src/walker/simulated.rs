@@ -77,6 +77,7 @@ impl Walker {
             pd: pd_gains(&config),
             initial_phase_rad: config.initial_phase_rad,
             initial_stance: Leg::Left,
+            min_swing_s: config.min_swing_s,
         };
         let controller = WalkingController::new(pattern, params)?;
         let plant = BipedPlant::new(config.plant, false)?;
