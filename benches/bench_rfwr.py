@@ -13,6 +13,7 @@ import math
 import timeit
 
 import numpy as np
+
 import pmrl
 
 

@@ -14,6 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+
 from pmrl import LearnerConfig, PoincareLearner, SectionTransition
 from pmrl._core import RFWR
 

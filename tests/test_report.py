@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from pmrl import LearnerConfig, PoincareLearner
 from pmrl.report import learning_curve, moving_average, multi_seed_curves, value_function
 from pmrl.report._files import atomic_open

@@ -15,8 +15,9 @@ import pickle
 from pathlib import Path
 
 import numpy as np
-import pmrl
 import pytest
+
+import pmrl
 
 RTOL = 1e-9
 A_MIN = math.exp(-0.5)
