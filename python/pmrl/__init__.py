@@ -22,7 +22,9 @@ from pmrl._fields import ConfigError
 from pmrl.config import PRESETS, Config, TrialConfig, load_config
 from pmrl.learner import LearnStep, PoincareLearner, SectionTransition
 from pmrl.learner_config import LearnerConfig
+from pmrl.reproduce import SeedSummary, reproduce
 from pmrl.schedules import LinearDecaySigma
+from pmrl.trainer import TrainingInterrupted, TrainResult, TrialRecord, train
 
 __all__ = [
     "PRESETS",
@@ -37,9 +39,15 @@ __all__ = [
     "NominalPattern",
     "PoincareLearner",
     "SectionTransition",
+    "SeedSummary",
+    "TrainResult",
+    "TrainingInterrupted",
     "TrialConfig",
+    "TrialRecord",
     "WalkingController",
     "__version__",
     "detect_via_points",
     "load_config",
+    "reproduce",
+    "train",
 ]

@@ -3,7 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import datetime
+import sys
 from collections.abc import Sequence
+from typing import Any
+
+from pmrl._fields import field_help
+from pmrl.config import PRESETS, Config, TrialConfig, load_config
+
+_TRIAL_HELP = field_help(TrialConfig)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -17,6 +25,33 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--samples", type=int, default=20_000, help="training samples")
     demo.add_argument("--seed", type=int, default=0, help="seed of the samples and noise")
+
+    train = commands.add_parser(
+        "train", help="learn to walk: one training run into runs/<run-name>/"
+    )
+    _add_config_options(train, trials_default_help="the preset's")
+    train.add_argument("--seed", type=int, help=_TRIAL_HELP["seed"])
+    train.add_argument("--out", default="runs", help="directory of run directories")
+    train.add_argument(
+        "--run-name", help="name of the run directory (default: <preset>-seed<N>-<time>)"
+    )
+    train.add_argument(
+        "--resume",
+        metavar="RUN_DIR",
+        help="continue a stopped run from its checkpoint (no other configuration options)",
+    )
+
+    reproduce = commands.add_parser(
+        "reproduce", help="the paper's experiment: several seeds in parallel, with a summary"
+    )
+    _add_config_options(reproduce, trials_default_help="the preset's")
+    reproduce.add_argument("--seeds", type=int, default=10, help="number of seeds (0, 1, ...)")
+    reproduce.add_argument(
+        "--out", help="output directory (default: runs/reproduce-<preset>-<time>)"
+    )
+    reproduce.add_argument(
+        "--jobs", type=int, help="processes run at once (default: the machine's cores)"
+    )
     return parser
 
 
@@ -29,4 +64,97 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.samples < 1:
             raise SystemExit("pmrl demo: --samples must be >= 1")
         run_demo(samples=args.samples, seed=args.seed)
+        return 0
+    if args.command == "train":
+        return _train(args)
+    return _reproduce(args)
+
+
+def _add_config_options(parser: argparse.ArgumentParser, *, trials_default_help: str) -> None:
+    parser.add_argument(
+        "--preset", choices=PRESETS, default="sim", help="shipped configuration to start from"
+    )
+    parser.add_argument(
+        "--config", metavar="FILE", help="TOML file overriding any field of the preset"
+    )
+    parser.add_argument(
+        "--trials",
+        type=int,
+        help=f"{_TRIAL_HELP['n_trials']} (default: {trials_default_help})",
+    )
+
+
+def _config(args: argparse.Namespace, seed: int | None) -> Config:
+    config = load_config(args.preset, args.config)
+    trial: dict[str, Any] = {}
+    if args.trials is not None:
+        trial["n_trials"] = args.trials
+    if seed is not None:
+        trial["seed"] = seed
+    if not trial:
+        return config
+    return load_config(args.preset, _with_trial(config, trial))
+
+
+def _with_trial(config: Config, trial: dict[str, Any]) -> dict[str, Any]:
+    data = config.to_dict()
+    data["trial"].update(trial)
+    return data
+
+
+def _train(args: argparse.Namespace) -> int:
+    from pmrl.trainer import TrainingInterrupted, train
+
+    try:
+        if args.resume is not None:
+            given = [f"--{n}" for n in ("config", "trials", "seed", "run_name") if getattr(args, n)]
+            if given:
+                raise SystemExit(f"pmrl train: --resume takes no {', '.join(given)}")
+            result = train(resume=args.resume)
+        else:
+            config = _config(args, args.seed)
+            name = args.run_name or f"{args.preset}-seed{config.trial.seed}-{_stamp()}"
+            result = train(config, out_dir=args.out, run_name=name)
+    except TrainingInterrupted as stop:
+        print(f"stopped after trial {stop.completed_trials} (saved in {stop.run_dir})")
+        print(f"continue with: pmrl train --resume {stop.run_dir}")
+        return 130
+    print(f"run: {result.run_dir}")
+    print(f"learning curve: {result.curve_png}")
+    print(result.verdict())
     return 0
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from pmrl.reproduce import SUMMARY_JSON, reproduce
+
+    if args.seeds < 1:
+        raise SystemExit("pmrl reproduce: --seeds must be >= 1")
+    config = _config(args, None)
+    out = args.out or f"runs/reproduce-{args.preset}-{_stamp()}"
+    seeds = list(range(config.trial.seed, config.trial.seed + args.seeds))
+
+    def done(summary: Any) -> None:
+        print(f"seed {summary.seed} done in {summary.wall_s:.1f} s", file=sys.stderr, flush=True)
+
+    summaries = reproduce(config, seeds, out, jobs=args.jobs, on_done=done)
+    print(f"{'seed':>4} {'first success':>13} {'final walk [s]':>14} "
+          f"{'V':>5} {'A':>5} {'f1':>5} {'f2':>5} {'wall [s]':>8}")
+    for s in summaries:
+        first = "-" if s.first_success_trial is None else str(s.first_success_trial)
+        walk = "-" if s.final_walk_s is None else f"{s.final_walk_s:.1f}"
+        counts = s.rf_counts
+        print(
+            f"{s.seed:>4} {first:>13} {walk:>14} {counts['value']:>5} {counts['policy']:>5} "
+            f"{counts['map1']:>5} {counts['map2']:>5} {s.wall_s:>8.1f}"
+        )
+    successes = sum(s.first_success_trial is not None for s in summaries)
+    print(f"{successes}/{len(summaries)} seeds walked to the trial limit within "
+          f"{config.trial.n_trials} trials")
+    print(f"summary: {out}/{SUMMARY_JSON}")
+    print(f"curves: {out}/curves.png")
+    return 0
+
+
+def _stamp() -> str:
+    return datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%d-%H%M%S")

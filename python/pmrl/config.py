@@ -52,6 +52,9 @@ class TrialConfig:
     initial_state_machine_steps: int = setting(
         0, "steps driven by the state-machine controller before the learner acts"
     )
+    evaluate_every: int = setting(
+        0, "a greedy trial (σ = 0, no learning) after every this many trials; 0: after the last"
+    )
 
     def __post_init__(self) -> None:
         coerce_fields(self)
@@ -69,6 +72,12 @@ class TrialConfig:
             "initial_state_machine_steps",
             self.initial_state_machine_steps,
             "an integer >= 0",
+        )
+        require(
+            self.evaluate_every >= 0,
+            "evaluate_every",
+            self.evaluate_every,
+            "an integer >= 0 (0: only after the last trial)",
         )
         require(
             math.isfinite(self.max_duration_s) or self.max_steps > 0,

@@ -1,0 +1,146 @@
+"""The paper's multi-seed experiment: one training run per seed, in parallel processes.
+
+:func:`reproduce` trains the same configuration with several seeds (``out_dir/seed-<seed>/`` each,
+a full run directory), then writes beside them ``summary.json`` and ``summary.csv`` (per seed: the
+first successful trial, the final greedy walk, the receptive-field counts, wall and simulation
+time) and ``curves.png`` (every seed's 20-trial moving average with their mean and spread, the
+paper's Fig. 5 and 11). Runs are independent processes (``spawn``, so nothing is inherited but
+the arguments), each deterministic in its seed: the summary does not depend on ``jobs``.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import json
+import multiprocessing
+import os
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from pmrl.config import Config
+from pmrl.report._files import atomic_open, write_csv
+from pmrl.trainer import TRIALS_NAME, train
+
+SUMMARY_JSON = "summary.json"
+SUMMARY_CSV = "summary.csv"
+CURVES_NAME = "curves.png"
+
+
+@dataclasses.dataclass(frozen=True)
+class SeedSummary:
+    """The outcome of one seed's run, a row of ``summary.json`` / ``summary.csv``."""
+
+    seed: int
+    first_success_trial: int | None
+    """First trial that reached the limit without a fall; None if none did."""
+    final_walk_s: float | None
+    """Simulated time the final greedy policy walked [s]."""
+    rf_counts: dict[str, int]
+    """Receptive fields at the end: ``{value, policy, map1, map2}``."""
+    wall_s: float
+    """Wall time of the run [s]."""
+    sim_ticks: int
+    """1 ms simulation ticks over all training trials."""
+    walker_wall_s: float
+    """Wall time inside the walker (the Rust simulation) [s]."""
+    learner_wall_s: float
+    """Wall time inside ``learner.act``/``learner.learn`` [s]."""
+    run_dir: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as plain JSON data."""
+        return dataclasses.asdict(self)
+
+
+def reproduce(
+    config: Config,
+    seeds: Sequence[int],
+    out_dir: str | os.PathLike[str],
+    *,
+    jobs: int | None = None,
+    on_done: Callable[[SeedSummary], None] | None = None,
+) -> list[SeedSummary]:
+    """Train ``config`` once per seed (``trial.seed`` replaced) and summarise; see the module doc.
+
+    ``jobs`` processes run at once (default: the machine's cores; 1 runs in this process).
+    ``on_done`` is called with each seed's summary as it finishes. Returns the summaries in the
+    order of ``seeds``.
+    """
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise ValueError(f"seeds = {list(seeds)!r}: expected distinct seeds, at least one")
+    workers = (os.cpu_count() or 1) if jobs is None else jobs
+    if workers < 1:
+        raise ValueError(f"jobs = {jobs!r}: expected at least 1 process")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    configs = {
+        seed: dataclasses.replace(config, trial=dataclasses.replace(config.trial, seed=seed))
+        for seed in seeds
+    }
+    done: dict[int, SeedSummary] = {}
+    if workers == 1:
+        for seed in seeds:
+            done[seed] = train_seed(configs[seed], out)
+            if on_done is not None:
+                on_done(done[seed])
+    else:
+        context = multiprocessing.get_context("spawn")
+        with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context) as pool:
+            futures = [pool.submit(train_seed, configs[seed], out) for seed in seeds]
+            for future in concurrent.futures.as_completed(futures):
+                summary = future.result()
+                done[summary.seed] = summary
+                if on_done is not None:
+                    on_done(summary)
+    summaries = [done[seed] for seed in seeds]
+    _write_summary(out, summaries)
+    return summaries
+
+
+def train_seed(config: Config, out_dir: Path) -> SeedSummary:
+    """One seed's run into ``out_dir/seed-<seed>`` (top level, so spawned processes can run it)."""
+    started = time.perf_counter()
+    result = train(config, out_dir=out_dir, run_name=f"seed-{config.trial.seed}", progress=False)
+    records = result.records
+    return SeedSummary(
+        seed=config.trial.seed,
+        first_success_trial=result.first_success_trial,
+        final_walk_s=result.final_walk_s,
+        rf_counts=result.learner.rf_counts(),
+        wall_s=time.perf_counter() - started,
+        sim_ticks=sum(r.sim_ticks for r in records),
+        walker_wall_s=sum(r.walker_wall_s for r in records),
+        learner_wall_s=sum(r.learner_wall_s for r in records),
+        run_dir=os.fspath(result.run_dir),
+    )
+
+
+def _write_summary(out: Path, summaries: Sequence[SeedSummary]) -> None:
+    with atomic_open(out / SUMMARY_JSON, "w") as file:
+        json.dump([s.to_dict() for s in summaries], file, indent=2)
+        file.write("\n")
+    counts = ("value", "policy", "map1", "map2")
+    write_csv(
+        out / SUMMARY_CSV,
+        ["seed", "first_success_trial", "final_walk_s", *(f"rf_{c}" for c in counts), "wall_s"],
+        (
+            [
+                s.seed,
+                "" if s.first_success_trial is None else s.first_success_trial,
+                "" if s.final_walk_s is None else s.final_walk_s,
+                *(s.rf_counts[c] for c in counts),
+                s.wall_s,
+            ]
+            for s in summaries
+        ),
+    )
+    from pmrl.report import multi_seed_curves  # matplotlib: imported only to draw
+
+    multi_seed_curves(
+        {s.seed: Path(s.run_dir) / TRIALS_NAME for s in summaries},
+        out / CURVES_NAME,
+        title=f"Learning curves of {len(summaries)} seeds",
+    )

@@ -1,0 +1,472 @@
+"""Training: trials of the walker driven by the learner, a run directory, checkpoints and resume.
+
+Read top to bottom, the way a run goes:
+
+1. :func:`train` makes (or, with ``resume``, reopens) ``runs/<run-name>/`` and writes the resolved
+   configuration there as ``config.toml``.
+2. Each trial (:func:`run_trial`): ``walker.reset(seed)`` runs the manually designed initial step up
+   to the first Poincaré section; then, section after section, ``learner.act`` draws the action
+   (σ from the schedule for the 1-based trial number), ``walker.run_option`` walks the half cycle
+   and ``learner.learn`` updates V, A and the section's map at once (online learning). The trial
+   ends with a fall, or at the first section at or after the trial's limit (``max_duration_s`` of
+   simulated time, or ``max_steps`` touchdowns); that last option reached its section, so it is
+   learned from as a truncation (``timed_out``: the learner still bootstraps from V there). No
+   option is ever cut mid-cycle, so no partial option is learned from.
+3. After each trial: a row appended to ``trials.csv`` (flushed), optionally a greedy evaluation
+   (σ = 0, no learning, no random numbers drawn), and the checkpoint, written atomically.
+4. At the end: a greedy evaluation (``final_walk_s``), ``learning_curve.png`` (+ CSV, the paper's
+   Fig. 5) and ``value_function.png`` (+ CSV, Fig. 6).
+
+Determinism: all exploration noise comes from one generator seeded with ``trial.seed``; the walker
+is reset with a seed derived from the run seed and the trial number (:func:`reset_seed`); the
+learner draws nothing. A resumed run therefore continues bit for bit: the checkpoint holds the
+models' bytes, the generator's state and the trial index, and each trial starts from a fresh reset.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import datetime
+import os
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from pmrl import _checkpoint
+from pmrl._progress import Progress
+from pmrl.config import Config, TrialConfig, load_config
+from pmrl.learner import PoincareLearner, SectionTransition
+from pmrl.report._files import atomic_open, write_csv
+
+CONFIG_NAME = "config.toml"
+TRIALS_NAME = "trials.csv"
+EVALUATIONS_NAME = "evaluations.csv"
+CURVE_NAME = "learning_curve.png"
+VALUE_NAME = "value_function.png"
+
+WALL_CLOCK_COLUMNS = ("walker_wall_s", "learner_wall_s", "wall_s")
+"""Columns of ``trials.csv`` measured on the wall clock; every other column is reproducible."""
+
+
+class SectionResult(Protocol):
+    """What a walker reports at a Poincaré section (or at a fall), as the trainer reads it."""
+
+    @property
+    def x(self) -> NDArray[np.float64]: ...
+    @property
+    def section(self) -> int: ...
+    @property
+    def reward(self) -> float: ...
+    @property
+    def discount(self) -> float: ...
+    @property
+    def undiscounted_reward(self) -> float: ...
+    @property
+    def ticks(self) -> int: ...
+    @property
+    def fell(self) -> bool: ...
+    @property
+    def timed_out(self) -> bool: ...
+    @property
+    def time_s(self) -> float: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def distance_m(self) -> float: ...
+
+
+class Walker(Protocol):
+    """The seam of DESIGN.md: the simulated ``pmrl.Walker`` and a hardware walker both honour it."""
+
+    def reset(self, seed: int = 0) -> SectionResult: ...
+    def run_option(self, u: ArrayLike) -> SectionResult: ...
+
+
+@dataclasses.dataclass(frozen=True)
+class TrialRecord:
+    """One training trial, as a row of ``trials.csv`` (column ``return`` is ``trial_return``)."""
+
+    trial: int
+    """1-based trial number."""
+    trial_return: float
+    """Accumulated (undiscounted) reward of the trial's options."""
+    duration_s: float
+    """Simulated time from the reset to the trial's end (fall or limit) [s]."""
+    steps: int
+    """Touchdowns walked in the trial, the initial step's included."""
+    options: int
+    """Options (half cycles) the learner chose and learned from."""
+    fell: bool
+    """The trial ended in a fall."""
+    success: bool
+    """The trial reached its limit without a fall, moving forward (the paper's successful trial)."""
+    sigma: float
+    """Exploration σ of the trial [rad]."""
+    rf_value: int
+    """Receptive fields of V after the trial."""
+    rf_policy: int
+    """Receptive fields of the policy mean A after the trial."""
+    rf_map1: int
+    """Receptive fields of f₁ (φ = π/2 → 3π/2) after the trial."""
+    rf_map2: int
+    """Receptive fields of f₂ (φ = 3π/2 → π/2) after the trial."""
+    sim_ticks: int
+    """1 ms simulation ticks walked in the trial."""
+    walker_wall_s: float
+    """Wall time inside the walker (reset and options: the Rust simulation) [s]."""
+    learner_wall_s: float
+    """Wall time inside ``learner.act`` and ``learner.learn`` [s]."""
+    wall_s: float
+    """Wall time of the whole trial, bookkeeping and checkpoint included [s]."""
+
+    @staticmethod
+    def csv_header() -> list[str]:
+        """Column names of ``trials.csv``."""
+        return ["return" if f.name == "trial_return" else f.name for f in _fields(TrialRecord)]
+
+    def csv_row(self) -> list[Any]:
+        """The values in :meth:`csv_header` order (floats written exactly, with ``repr``)."""
+        return [_csv_value(getattr(self, f.name)) for f in _fields(TrialRecord)]
+
+
+@dataclasses.dataclass(frozen=True)
+class Evaluation:
+    """A greedy trial (σ = 0, no learning) after training trial ``trial``."""
+
+    trial: int
+    walk_s: float
+    """Simulated time walked before a fall or the limit [s]."""
+    steps: int
+    fell: bool
+    success: bool
+
+
+@dataclasses.dataclass(frozen=True)
+class TrainResult:
+    """What :func:`train` returns: the learner, the records and where the files are."""
+
+    learner: PoincareLearner
+    records: tuple[TrialRecord, ...]
+    evaluations: tuple[Evaluation, ...]
+    run_dir: Path
+    config: Config
+
+    @property
+    def first_success_trial(self) -> int | None:
+        """The first trial that succeeded (reached the limit without a fall), or None."""
+        return next((r.trial for r in self.records if r.success), None)
+
+    @property
+    def final_walk_s(self) -> float | None:
+        """Simulated time the final greedy policy walked [s] (None before the last trial)."""
+        last = self.evaluations[-1] if self.evaluations else None
+        if last is None or last.trial != self.config.trial.n_trials:
+            return None
+        return last.walk_s
+
+    @property
+    def curve_png(self) -> Path:
+        """The learning curve figure of the run."""
+        return self.run_dir / CURVE_NAME
+
+    def verdict(self) -> str:
+        """One line: when the robot first walked to the limit and how far the final policy walks."""
+        limit = _limit_text(self.config.trial)
+        first = self.first_success_trial
+        head = (
+            f"walked {limit} first at trial {first}"
+            if first is not None
+            else f"no {limit} walk in {len(self.records)} trials"
+        )
+        final = self.final_walk_s
+        return head if final is None else f"{head}; the final greedy policy walks {final:.1f} s"
+
+
+class TrainingInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`train`: the run is saved up to its last complete trial.
+
+    A ``KeyboardInterrupt``, so scripts still stop; ``run_dir`` and ``completed_trials`` say where
+    to resume from (``pmrl train --resume <run_dir>``).
+    """
+
+    def __init__(self, run_dir: Path, completed_trials: int) -> None:
+        super().__init__(f"stopped after trial {completed_trials}; resume from {run_dir}")
+        self.run_dir = run_dir
+        self.completed_trials = completed_trials
+
+
+def reset_seed(run_seed: int, trial: int, *, evaluation: bool = False) -> int:
+    """The seed given to ``walker.reset`` for ``trial`` of the run seeded ``run_seed`` (a uint32).
+
+    Derived through :class:`numpy.random.SeedSequence`, so neighbouring seeds and trials give
+    unrelated streams, and independent of the exploration generator.
+    """
+    sequence = np.random.SeedSequence([run_seed, trial, int(evaluation)])
+    return int(sequence.generate_state(1)[0])
+
+
+@dataclasses.dataclass(frozen=True)
+class TrialOutcome:
+    """What :func:`run_trial` measured."""
+
+    trial_return: float
+    duration_s: float
+    steps: int
+    options: int
+    fell: bool
+    success: bool
+    sim_ticks: int
+    walker_wall_s: float
+    learner_wall_s: float
+
+
+def run_trial(
+    walker: Walker,
+    learner: PoincareLearner,
+    limits: TrialConfig,
+    *,
+    seed: int,
+    sigma: float = 0.0,
+    rng: np.random.Generator | None = None,
+) -> TrialOutcome:
+    """Walk one trial from ``walker.reset(seed)`` until a fall or the first section past a limit.
+
+    With a generator ``rng`` the trial trains: actions ``learner.act(x, sigma, rng)`` and a
+    ``learner.learn`` after every option. Without one it evaluates: greedy actions, no learning,
+    no random numbers drawn.
+    """
+    walker_s = learner_s = 0.0
+    start = time.perf_counter()
+    here = walker.reset(seed=seed)
+    walker_s += time.perf_counter() - start
+    ticks, trial_return, options = here.ticks, 0.0, 0
+    ended_by_limit = not here.fell and _limit_reached(here, limits)
+    last = here
+    while not (last.fell or ended_by_limit):
+        start = time.perf_counter()
+        u = learner.greedy(here.x) if rng is None else learner.act(here.x, sigma, rng)
+        middle = time.perf_counter()
+        last = walker.run_option(u)
+        end = time.perf_counter()
+        walker_s += end - middle
+        ended_by_limit = last.timed_out or (not last.fell and _limit_reached(last, limits))
+        if rng is not None:
+            learner.learn(
+                SectionTransition(
+                    x=here.x,
+                    section=here.section,
+                    u=u,
+                    reward=last.reward,
+                    discount=last.discount,
+                    x_next=None if last.fell else last.x,
+                    fell=last.fell,
+                    timed_out=ended_by_limit,
+                )
+            )
+        learner_s += (middle - start) + (time.perf_counter() - end)
+        ticks += last.ticks
+        trial_return += last.undiscounted_reward
+        options += 1
+        here = last
+    return TrialOutcome(
+        trial_return=trial_return,
+        duration_s=last.time_s,
+        steps=last.steps,
+        options=options,
+        fell=last.fell,
+        success=not last.fell and ended_by_limit and last.distance_m > 0,
+        sim_ticks=ticks,
+        walker_wall_s=walker_s,
+        learner_wall_s=learner_s,
+    )
+
+
+def train(
+    config: Config | None = None,
+    *,
+    out_dir: str | os.PathLike[str] = "runs",
+    run_name: str | None = None,
+    resume: str | os.PathLike[str] | None = None,
+    progress: bool = True,
+    walker: Walker | None = None,
+) -> TrainResult:
+    """Train the learner on the walker for ``config.trial.n_trials`` trials; see the module doc.
+
+    ``config`` defaults to the ``sim`` preset. The run goes to ``out_dir/run_name`` (default name:
+    ``seed<seed>-<UTC time>``; an existing directory is refused). ``resume`` reopens a run
+    directory instead and continues after its last checkpointed trial with the configuration saved
+    there (``config``, if given, must equal it). ``walker`` defaults to
+    ``pmrl.Walker(config=config.walker_config)``; it must be freshly made (reset per trial).
+    Ctrl-C raises :class:`TrainingInterrupted` once the last complete trial is saved.
+    """
+    if resume is not None:
+        run_dir = Path(resume)
+        state = _checkpoint.load(run_dir)
+        saved = Config.from_dict(state["config"])
+        if config is not None and config != saved:
+            raise ValueError(f"config differs from the one saved in {run_dir}: resume takes none")
+        config = saved
+        learner: PoincareLearner = state["learner"]
+        rng: np.random.Generator = state["rng"]
+        records = [TrialRecord(**row) for row in state["records"]]
+        evaluations = [Evaluation(**row) for row in state["evaluations"]]
+        write_csv(run_dir / TRIALS_NAME, TrialRecord.csv_header(), (r.csv_row() for r in records))
+    else:
+        config = load_config("sim") if config is None else config
+        if not isinstance(config, Config):
+            raise TypeError(f"config = {config!r}: expected a pmrl.Config (see pmrl.load_config)")
+        run_dir = _new_run_dir(Path(out_dir), run_name or _default_run_name(config))
+        with atomic_open(run_dir / CONFIG_NAME, "w") as file:
+            file.write(config.to_toml())
+        write_csv(run_dir / TRIALS_NAME, TrialRecord.csv_header(), [])
+        learner = PoincareLearner(config.learner)
+        rng = np.random.default_rng(config.trial.seed)
+        records, evaluations = [], []
+        _save(run_dir, config, learner, rng, records, evaluations)
+    if walker is None:
+        from pmrl._core import Walker as SimWalker
+
+        walker = SimWalker(config=config.walker_config)
+
+    limits = config.trial
+    bar = Progress(limits.n_trials) if progress else None
+    try:
+        with open(run_dir / TRIALS_NAME, "a", newline="") as trials_csv:
+            rows = csv.writer(trials_csv, lineterminator="\n")
+            for trial in range(len(records) + 1, limits.n_trials + 1):
+                started = time.perf_counter()
+                sigma = config.schedule(trial)
+                seed = reset_seed(limits.seed, trial)
+                outcome = run_trial(walker, learner, limits, seed=seed, sigma=sigma, rng=rng)
+                if _evaluates_after(trial, limits):
+                    evaluations.append(_evaluate(walker, learner, limits, trial))
+                counts = learner.rf_counts()
+                record = TrialRecord(
+                    trial=trial,
+                    sigma=sigma,
+                    rf_value=counts["value"],
+                    rf_policy=counts["policy"],
+                    rf_map1=counts["map1"],
+                    rf_map2=counts["map2"],
+                    wall_s=time.perf_counter() - started,
+                    **{f.name: getattr(outcome, f.name) for f in _fields(TrialOutcome)},
+                )
+                records.append(record)
+                rows.writerow(record.csv_row())
+                trials_csv.flush()
+                _save(run_dir, config, learner, rng, records, evaluations)
+                if bar is not None:
+                    bar.update(
+                        trial,
+                        trial_return=record.trial_return,
+                        steps=record.steps,
+                        sigma=sigma,
+                        first_success_trial=next((r.trial for r in records if r.success), None),
+                    )
+    except KeyboardInterrupt:
+        # Memory may be mid-trial; the checkpoint on disk is the last complete trial.
+        completed = _checkpoint.load(run_dir)["completed_trials"]
+        raise TrainingInterrupted(run_dir, completed) from None
+    finally:
+        if bar is not None:
+            bar.close()
+
+    _write_figures(run_dir, learner)
+    return TrainResult(
+        learner=learner,
+        records=tuple(records),
+        evaluations=tuple(evaluations),
+        run_dir=run_dir,
+        config=config,
+    )
+
+
+def _write_figures(run_dir: Path, learner: PoincareLearner) -> None:
+    # Imported here: matplotlib costs ~0.5 s of import, paid only when figures are drawn.
+    from pmrl.report import learning_curve, value_function
+
+    title = f"Learning curve ({run_dir.name})"
+    learning_curve(run_dir / TRIALS_NAME, run_dir / CURVE_NAME, title=title)
+    value_function(learner, run_dir / VALUE_NAME)
+
+
+def _evaluate(
+    walker: Walker, learner: PoincareLearner, limits: TrialConfig, trial: int
+) -> Evaluation:
+    seed = reset_seed(limits.seed, trial, evaluation=True)
+    outcome = run_trial(walker, learner, limits, seed=seed)
+    return Evaluation(
+        trial=trial,
+        walk_s=outcome.duration_s,
+        steps=outcome.steps,
+        fell=outcome.fell,
+        success=outcome.success,
+    )
+
+
+def _evaluates_after(trial: int, limits: TrialConfig) -> bool:
+    every = limits.evaluate_every
+    return trial == limits.n_trials or (every > 0 and trial % every == 0)
+
+
+def _save(
+    run_dir: Path,
+    config: Config,
+    learner: PoincareLearner,
+    rng: np.random.Generator,
+    records: Sequence[TrialRecord],
+    evaluations: Sequence[Evaluation],
+) -> None:
+    """Checkpoint after ``len(records)`` complete trials, and the evaluations table beside it."""
+    write_csv(
+        run_dir / EVALUATIONS_NAME,
+        [f.name for f in _fields(Evaluation)],
+        ([_csv_value(getattr(e, f.name)) for f in _fields(Evaluation)] for e in evaluations),
+    )
+    _checkpoint.save(
+        run_dir,
+        config=config.to_dict(),
+        learner=learner,
+        rng=rng,
+        completed_trials=len(records),
+        records=[dataclasses.asdict(r) for r in records],
+        evaluations=[dataclasses.asdict(e) for e in evaluations],
+    )
+
+
+def _limit_reached(result: SectionResult, limits: TrialConfig) -> bool:
+    return result.time_s >= limits.max_duration_s or (
+        limits.max_steps > 0 and result.steps >= limits.max_steps
+    )
+
+
+def _limit_text(limits: TrialConfig) -> str:
+    return f"{limits.max_steps} steps" if limits.max_steps > 0 else f"{limits.max_duration_s:g} s"
+
+
+def _default_run_name(config: Config) -> str:
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%d-%H%M%S")
+    return f"seed{config.trial.seed}-{stamp}"
+
+
+def _new_run_dir(out_dir: Path, run_name: str) -> Path:
+    run_dir = out_dir / run_name
+    if run_dir.exists():
+        raise FileExistsError(
+            f"run directory {os.fspath(run_dir)!r} exists: choose another run name, or resume it"
+        )
+    run_dir.mkdir(parents=True)
+    return run_dir
+
+
+def _fields(cls: type) -> tuple[dataclasses.Field[Any], ...]:
+    return dataclasses.fields(cls)
+
+
+def _csv_value(value: Any) -> Any:
+    return repr(value) if isinstance(value, float) else value

@@ -1,0 +1,221 @@
+"""The trainer on the real walker, tiny budgets: run directory, checkpoints, determinism, resume."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import pmrl
+from pmrl import _checkpoint
+from pmrl.config import Config, load_config
+from pmrl.trainer import (
+    WALL_CLOCK_COLUMNS,
+    TrainingInterrupted,
+    TrialRecord,
+    reset_seed,
+    run_trial,
+    train,
+)
+
+SHORT = {
+    "sim": {"trial.n_trials": 3, "trial.max_duration_s": 2.0},
+    "robot": {"trial.n_trials": 3, "trial.max_steps": 10},
+}
+"""Tiny budgets: a few trials, each cut at 2 s (sim) or 10 steps (robot)."""
+
+
+def short_config(preset: str = "sim", **overrides: Any) -> Config:
+    return load_config(preset, {**SHORT[preset], **overrides})
+
+
+def read_rows(path: Path) -> list[dict[str, str]]:
+    with open(path, newline="") as file:
+        return list(csv.DictReader(file))
+
+
+def reproducible(rows: list[dict[str, str]]) -> list[dict[str, str]]:
+    return [{k: v for k, v in row.items() if k not in WALL_CLOCK_COLUMNS} for row in rows]
+
+
+def model_bytes(learner: pmrl.PoincareLearner) -> dict[str, bytes]:
+    return learner.to_dict()["models"]
+
+
+@pytest.mark.parametrize("preset", ["sim", "robot"])
+def test_a_short_run_writes_the_run_directory(tmp_path: Path, preset: str) -> None:
+    config = short_config(preset)
+    result = train(config, out_dir=tmp_path, run_name="run", progress=False)
+
+    run_dir = tmp_path / "run"
+    assert result.run_dir == run_dir
+    for name in (
+        "config.toml",
+        "trials.csv",
+        "evaluations.csv",
+        "checkpoint.json",
+        "learning_curve.png",
+        "learning_curve.csv",
+        "value_function.png",
+        "value_function.csv",
+    ):
+        assert (run_dir / name).is_file(), name
+    assert Config.from_toml((run_dir / "config.toml").read_text()) == config
+
+    rows = read_rows(run_dir / "trials.csv")
+    assert list(rows[0]) == TrialRecord.csv_header()
+    assert [int(r["trial"]) for r in rows] == [1, 2, 3]
+    assert [float(r["sigma"]) for r in rows] == [config.schedule(n) for n in (1, 2, 3)]
+    assert [float(r["return"]) for r in rows] == [r.trial_return for r in result.records]
+    limit_s = config.trial.max_duration_s
+    for record in result.records:
+        assert record.rf_value >= 400 and record.rf_policy >= 400
+        assert record.rf_map1 >= 1 and record.rf_map2 >= 1
+        assert record.sim_ticks > 0 and record.options >= 0
+        assert record.wall_s >= record.walker_wall_s + record.learner_wall_s
+        assert not (record.fell and record.success)
+        if not record.fell:
+            # The trial stops at the first section at or past its limit, never mid-option.
+            period = config.walker["period_s"]
+            steps_limit = config.trial.max_steps
+            assert record.duration_s >= limit_s or record.steps >= steps_limit > 0
+            assert record.duration_s < limit_s + period
+    assert result.evaluations[-1].trial == 3
+    assert result.final_walk_s == result.evaluations[-1].walk_s
+    assert 0 < result.final_walk_s <= limit_s + config.walker["period_s"]
+
+
+def test_the_checkpoint_reloads_the_learner_bit_for_bit(tmp_path: Path) -> None:
+    result = train(short_config(), out_dir=tmp_path, run_name="run", progress=False)
+    state = _checkpoint.load(result.run_dir)
+    assert state["completed_trials"] == 3
+    assert model_bytes(state["learner"]) == model_bytes(result.learner)
+    points = np.random.default_rng(1).uniform([-0.2, -1.0], [0.2, 1.0], size=(50, 2))
+    for x in points:
+        assert state["learner"].value(x) == result.learner.value(x)
+        assert np.array_equal(state["learner"].greedy(x), result.learner.greedy(x))
+    assert [TrialRecord(**r) for r in state["records"]] == list(result.records)
+
+
+def test_the_same_seed_gives_the_same_run_and_another_seed_another(tmp_path: Path) -> None:
+    first = train(short_config(), out_dir=tmp_path, run_name="a", progress=False)
+    second = train(short_config(), out_dir=tmp_path, run_name="b", progress=False)
+    other = train(short_config(**{"trial.seed": 1}), out_dir=tmp_path, run_name="c", progress=False)
+    rows = [reproducible(read_rows(r.run_dir / "trials.csv")) for r in (first, second, other)]
+    assert rows[0] == rows[1]
+    assert model_bytes(first.learner) == model_bytes(second.learner)
+    assert model_bytes(first.learner) != model_bytes(other.learner)
+
+
+def test_the_walker_reset_seed_depends_on_run_and_trial() -> None:
+    seeds = {reset_seed(run, trial) for run in range(5) for trial in range(1, 6)}
+    assert len(seeds) == 25 and all(0 <= s < 2**32 for s in seeds)
+    assert reset_seed(3, 4) == reset_seed(3, 4) != reset_seed(3, 4, evaluation=True)
+
+
+class InterruptingWalker:
+    """The real walker, with Ctrl-C arriving during its ``n``-th option (fault injection)."""
+
+    def __init__(self, config: Config, interrupt_at_option: int) -> None:
+        self._walker = pmrl.Walker(config=config.walker_config)
+        self._left = interrupt_at_option
+
+    def reset(self, seed: int = 0) -> Any:
+        return self._walker.reset(seed=seed)
+
+    def run_option(self, u: Any) -> Any:
+        self._left -= 1
+        if self._left == 0:
+            raise KeyboardInterrupt
+        return self._walker.run_option(u)
+
+
+def test_ctrl_c_saves_the_last_complete_trial_and_resume_is_bit_identical(tmp_path: Path) -> None:
+    config = short_config(**{"trial.n_trials": 4})
+    whole = train(config, out_dir=tmp_path, run_name="whole", progress=False)
+    options_before_trial_3 = sum(r.options for r in whole.records[:2])
+    # Interrupt inside trial 3 (the greedy evaluation walks only after the last trial).
+    walker = InterruptingWalker(config, interrupt_at_option=options_before_trial_3 + 1)
+    with pytest.raises(TrainingInterrupted) as stop:
+        train(config, out_dir=tmp_path, run_name="cut", progress=False, walker=walker)
+    assert isinstance(stop.value, KeyboardInterrupt)
+    assert stop.value.completed_trials == 2
+    assert _checkpoint.load(tmp_path / "cut")["completed_trials"] == 2
+
+    resumed = train(resume=tmp_path / "cut", progress=False)
+    assert model_bytes(resumed.learner) == model_bytes(whole.learner)
+    assert reproducible(read_rows(tmp_path / "cut" / "trials.csv")) == reproducible(
+        read_rows(tmp_path / "whole" / "trials.csv")
+    )
+    assert resumed.evaluations == whole.evaluations
+    assert resumed.config == config
+
+
+def test_a_killed_process_resumes_to_the_uninterrupted_result(tmp_path: Path) -> None:
+    config = short_config(**{"trial.n_trials": 8})
+    config_file = tmp_path / "short.toml"
+    config_file.write_text(config.to_toml())
+    command = [sys.executable, "-m", "pmrl", "train", "--config", os.fspath(config_file)]
+    command += ["--out", os.fspath(tmp_path), "--run-name", "killed"]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    checkpoint = tmp_path / "killed" / "checkpoint.json"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and process.poll() is None:
+        if checkpoint.is_file() and json.loads(checkpoint.read_text())["completed_trials"] >= 2:
+            break
+        time.sleep(0.01)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    completed = _checkpoint.load(tmp_path / "killed")["completed_trials"]
+    assert 2 <= completed < 8, "the run must be killed part way"
+
+    resumed = train(resume=tmp_path / "killed", progress=False)
+    whole = train(config, out_dir=tmp_path, run_name="whole", progress=False)
+    assert model_bytes(resumed.learner) == model_bytes(whole.learner)
+    assert reproducible(read_rows(resumed.run_dir / "trials.csv")) == reproducible(
+        read_rows(whole.run_dir / "trials.csv")
+    )
+
+
+def test_resume_refuses_a_different_config_and_train_an_existing_directory(
+    tmp_path: Path,
+) -> None:
+    config = short_config(**{"trial.n_trials": 1})
+    train(config, out_dir=tmp_path, run_name="run", progress=False)
+    with pytest.raises(ValueError, match="config differs"):
+        train(short_config(), resume=tmp_path / "run", progress=False)
+    with pytest.raises(FileExistsError, match="run"):
+        train(config, out_dir=tmp_path, run_name="run", progress=False)
+    with pytest.raises(FileNotFoundError, match="checkpoint.json"):
+        train(resume=tmp_path / "nowhere", progress=False)
+
+
+def test_a_greedy_trial_draws_no_random_numbers_and_learns_nothing() -> None:
+    config = short_config()
+    learner = pmrl.PoincareLearner(config.learner)
+    before = model_bytes(learner)
+    walker = pmrl.Walker(config=config.walker_config)
+    outcome = run_trial(walker, learner, config.trial, seed=7)
+    assert model_bytes(learner) == before
+    again = run_trial(walker, learner, config.trial, seed=7)
+    assert outcome == dataclass_without_wall(again, outcome)
+    assert math.isfinite(outcome.trial_return)
+
+
+def dataclass_without_wall(outcome: Any, like: Any) -> Any:
+    """``outcome`` with the wall-clock fields of ``like``, so the two compare on the rest."""
+    import dataclasses
+
+    return dataclasses.replace(
+        outcome, walker_wall_s=like.walker_wall_s, learner_wall_s=like.learner_wall_s
+    )
