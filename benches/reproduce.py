@@ -34,15 +34,12 @@ from pmrl.trainer import reset_seed
 
 def zero_action_walks(config: pmrl.Config, resets: int) -> list[dict[str, Any]]:
     """Walk with u ≡ 0 from ``resets`` walker resets until a fall or the trial's limit."""
-    walker = pmrl.Walker(config=config.walker_config)
+    walker = pmrl.Walker(config=config.walker)
     zero = np.zeros(config.learner.n_actions)
-    limits = config.trial
     walks = []
     for trial in range(1, resets + 1):
-        result = walker.reset(seed=reset_seed(limits.seed, trial))
-        while not result.fell and result.time_s < limits.max_duration_s and not (
-            limits.max_steps and result.steps >= limits.max_steps
-        ):
+        result = walker.reset(seed=reset_seed(config.trial.seed, trial))
+        while not (result.fell or result.timed_out):
             result = walker.run_option(zero)
         walks.append({"time_s": result.time_s, "steps": result.steps, "fell": result.fell})
     return walks
@@ -98,10 +95,7 @@ def main() -> None:
     learner_s = sum(s.learner_wall_s for s in summaries)
     run_s = sum(s.wall_s for s in summaries)
     walked = sum(s.first_success_trial is not None for s in summaries)
-    final_walks = sum(
-        s.final_walk_s is not None and s.final_walk_s >= config.trial.max_duration_s
-        for s in summaries
-    )
+    final_walks = sum(s.final_success for s in summaries)
     numbers = {
         "preset": args.preset,
         "seeds": args.seeds,

@@ -40,7 +40,7 @@ def test_demo_is_deterministic(capsys):
 def short_config_file(tmp_path: Path, preset: str = "sim") -> Path:
     """A TOML override with a tiny budget: 2 trials of at most 2 s."""
     path = tmp_path / "short.toml"
-    path.write_text("[trial]\nn_trials = 2\nmax_duration_s = 2.0\n")
+    path.write_text("[trial]\nn_trials = 2\n[walker]\ntime_limit_s = 2.0\n")
     return path
 
 

@@ -1,5 +1,6 @@
 """Run configuration: presets, overrides from dicts and TOML files, validation, round trips."""
 
+import dataclasses
 import math
 import pickle
 from importlib import resources
@@ -29,13 +30,17 @@ def test_sim_preset_is_the_paper_section_iii() -> None:
     assert (config.learner.value_learning_rate, config.learner.policy_learning_rate) == (0.2, 0.2)
     assert config.learner.n_actions == 2
     assert config.schedule == LinearDecaySigma.for_sim()
-    assert config.trial == TrialConfig(n_trials=200, max_duration_s=15.0, max_steps=0)
+    assert config.trial == TrialConfig(n_trials=200, seed=0, evaluate_every=0)
     assert config.walker == {
         "period_s": 0.9,
         "phase_reset_rad": 0.7,
         "reward": "velocity_cost",
         "pattern": "human",
         "action": "hip_knee",
+        "discount_per_step": 0.9995,
+        "time_limit_s": 15.0,
+        "step_limit": 0,
+        "state_machine_steps": 0,
     }
 
 
@@ -46,8 +51,8 @@ def test_robot_preset_is_the_paper_section_iv() -> None:
     assert config.learner.policy_metric == (2500.0, 90.0)
     assert config.schedule == LinearDecaySigma.for_robot()
     assert config.trial.n_trials == 100
-    assert config.trial.max_steps == 30
-    assert config.trial.initial_state_machine_steps == 6
+    assert config.walker["step_limit"] == 30
+    assert config.walker["state_machine_steps"] == 6
     assert config.walker["period_s"] == 0.84
     assert config.walker["phase_reset_rad"] == 0.3
     assert config.walker["reward"] == "survival"
@@ -62,14 +67,15 @@ def test_presets_ship_inside_the_package() -> None:
         load_config("walk")
 
 
-def test_walker_gets_the_learners_discount_per_tick() -> None:
-    config = load_config("sim", {"learner.discount_per_second": 0.5})
-    walker = config.walker_config
-    assert walker["discount_per_step"] == pytest.approx(0.5**0.001, rel=1e-15)
-    assert walker["discount_per_step"] ** 1000 == pytest.approx(0.5, rel=1e-12)
-    assert "discount_per_step" not in config.walker
-    with pytest.raises(ConfigError, match=r"^walker\.discount_per_step = 0\.99"):
-        load_config("sim", {"walker": {"discount_per_step": 0.99}})
+def test_the_discount_and_the_trial_limits_have_one_home_the_walker() -> None:
+    for preset in PRESETS:
+        config = load_config(preset, {"walker.discount_per_step": 0.99})
+        assert config.walker["discount_per_step"] == 0.99
+        assert {"time_limit_s", "step_limit", "state_machine_steps"} <= set(config.walker)
+    learner_fields = {f.name for f in dataclasses.fields(LearnerConfig)}
+    trial_fields = {f.name for f in dataclasses.fields(TrialConfig)}
+    assert not {name for name in learner_fields | trial_fields if "discount" in name}
+    assert trial_fields == {"n_trials", "seed", "evaluate_every"}
 
 
 def test_dict_overrides_nested_and_dotted() -> None:
@@ -133,8 +139,8 @@ def test_unknown_or_ill_typed_fields_are_named(overrides: dict, path: str) -> No
 
 def test_ill_typed_field_in_a_toml_file_is_named(tmp_path: Path) -> None:
     path = tmp_path / "bad.toml"
-    path.write_text('[trial]\nmax_steps = "thirty"\n')
-    with pytest.raises(ConfigError, match=r"^trial\.max_steps = 'thirty': expected an integer"):
+    path.write_text('[trial]\nn_trials = "thirty"\n')
+    with pytest.raises(ConfigError, match=r"^trial\.n_trials = 'thirty': expected an integer"):
         load_config("robot", path)
     path.write_text("[learner\n")
     with pytest.raises(ValueError, match="bad.toml"):
@@ -149,7 +155,6 @@ def test_ill_typed_field_in_a_toml_file_is_named(tmp_path: Path) -> None:
         ({"learner.p0": 0.0}, "learner.p0"),
         ({"learner.update_cutoff": -0.1}, "learner.update_cutoff"),
         ({"learner.value_learning_rate": 0.0}, "learner.value_learning_rate"),
-        ({"learner.discount_per_second": 1.1}, "learner.discount_per_second"),
         ({"learner.grid_counts": [20, 0]}, "learner.grid_counts"),
         ({"learner.grid_counts": [20, 20, 20]}, "learner.grid_counts"),
         ({"learner.state_high": [0.2, -2.0]}, "learner.state_high"),
@@ -159,20 +164,14 @@ def test_ill_typed_field_in_a_toml_file_is_named(tmp_path: Path) -> None:
         ({"learner.action_high": [0.3, -0.4]}, "learner.action_high"),
         ({"learner.action_low": [], "learner.action_high": []}, "learner.action_low"),
         ({"trial.n_trials": 0}, "trial.n_trials"),
-        ({"trial.max_duration_s": -1.0}, "trial.max_duration_s"),
-        ({"trial.max_duration_s": math.inf}, "trial.max_duration_s"),
-        ({"trial.max_steps": -1}, "trial.max_steps"),
+        ({"trial.seed": -1}, "trial.seed"),
+        ({"trial.evaluate_every": -1}, "trial.evaluate_every"),
     ],
 )
 def test_out_of_range_values_are_named(overrides: dict, path: str) -> None:
     with pytest.raises(ConfigError, match=rf"^{path} = .*: expected ") as error:
         load_config("sim", overrides)
     assert error.value.field == path
-
-
-def test_no_time_limit_is_allowed_with_a_step_limit() -> None:
-    config = load_config("robot", {"trial.max_duration_s": math.inf})
-    assert config.trial.max_duration_s == math.inf
 
 
 @pytest.mark.parametrize("preset", PRESETS)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 import os
@@ -29,10 +30,10 @@ from pmrl.trainer import (
 )
 
 SHORT = {
-    "sim": {"trial.n_trials": 3, "trial.max_duration_s": 2.0},
-    "robot": {"trial.n_trials": 3, "trial.max_steps": 10},
+    "sim": {"trial.n_trials": 3, "walker.time_limit_s": 2.0},
+    "robot": {"trial.n_trials": 3, "walker.step_limit": 8},
 }
-"""Tiny budgets: a few trials, each cut at 2 s (sim) or 10 steps (robot)."""
+"""Tiny budgets: a few trials, each cut at 2 s (sim) or 8 steps (robot)."""
 
 
 def short_config(preset: str = "sim", **overrides: Any) -> Config:
@@ -70,29 +71,35 @@ def test_a_short_run_writes_the_run_directory(tmp_path: Path, preset: str) -> No
         "value_function.csv",
     ):
         assert (run_dir / name).is_file(), name
-    assert Config.from_toml((run_dir / "config.toml").read_text()) == config
+    saved = Config.from_toml((run_dir / "config.toml").read_text())
+    assert saved == result.config
+    assert saved.walker == pmrl.Walker(config=config.walker).config
+    assert saved.walker.items() >= config.walker.items()
+    assert (saved.learner, saved.schedule, saved.trial) == (
+        config.learner,
+        config.schedule,
+        config.trial,
+    )
 
     rows = read_rows(run_dir / "trials.csv")
     assert list(rows[0]) == TrialRecord.csv_header()
     assert [int(r["trial"]) for r in rows] == [1, 2, 3]
     assert [float(r["sigma"]) for r in rows] == [config.schedule(n) for n in (1, 2, 3)]
     assert [float(r["return"]) for r in rows] == [r.trial_return for r in result.records]
-    limit_s = config.trial.max_duration_s
+    limit_s, step_limit = saved.walker["time_limit_s"], saved.walker["step_limit"]
     for record in result.records:
         assert record.rf_value >= 400 and record.rf_policy >= 400
         assert record.rf_map1 >= 1 and record.rf_map2 >= 1
         assert record.sim_ticks > 0 and record.options >= 0
         assert record.wall_s >= record.walker_wall_s + record.learner_wall_s
         assert not (record.fell and record.success)
+        assert record.duration_s <= limit_s + 1e-9
+        assert record.steps <= step_limit or step_limit == 0
         if not record.fell:
-            # The trial stops at the first section at or past its limit, never mid-option.
-            period = config.walker["period_s"]
-            steps_limit = config.trial.max_steps
-            assert record.duration_s >= limit_s or record.steps >= steps_limit > 0
-            assert record.duration_s < limit_s + period
+            assert record.duration_s == pytest.approx(limit_s) or record.steps == step_limit
     assert result.evaluations[-1].trial == 3
     assert result.final_walk_s == result.evaluations[-1].walk_s
-    assert 0 < result.final_walk_s <= limit_s + config.walker["period_s"]
+    assert 0 < result.final_walk_s <= limit_s + 1e-9
 
 
 def test_the_checkpoint_reloads_the_learner_bit_for_bit(tmp_path: Path) -> None:
@@ -127,8 +134,12 @@ class InterruptingWalker:
     """The real walker, with Ctrl-C arriving during its ``n``-th option (fault injection)."""
 
     def __init__(self, config: Config, interrupt_at_option: int) -> None:
-        self._walker = pmrl.Walker(config=config.walker_config)
+        self._walker = pmrl.Walker(config=config.walker)
         self._left = interrupt_at_option
+
+    @property
+    def config(self) -> dict[str, Any]:
+        return self._walker.config
 
     def reset(self, seed: int = 0) -> Any:
         return self._walker.reset(seed=seed)
@@ -158,7 +169,7 @@ def test_ctrl_c_saves_the_last_complete_trial_and_resume_is_bit_identical(tmp_pa
         read_rows(tmp_path / "whole" / "trials.csv")
     )
     assert resumed.evaluations == whole.evaluations
-    assert resumed.config == config
+    assert resumed.config == whole.config
 
 
 def test_a_killed_process_resumes_to_the_uninterrupted_result(tmp_path: Path) -> None:
@@ -204,18 +215,19 @@ def test_a_greedy_trial_draws_no_random_numbers_and_learns_nothing() -> None:
     config = short_config()
     learner = pmrl.PoincareLearner(config.learner)
     before = model_bytes(learner)
-    walker = pmrl.Walker(config=config.walker_config)
-    outcome = run_trial(walker, learner, config.trial, seed=7)
+    walker = pmrl.Walker(config=config.walker)
+    outcome = run_trial(walker, learner, seed=7)
     assert model_bytes(learner) == before
-    again = run_trial(walker, learner, config.trial, seed=7)
-    assert outcome == dataclass_without_wall(again, outcome)
-    assert math.isfinite(outcome.trial_return)
+    again = run_trial(walker, learner, seed=7)
+    wall = {"walker_wall_s": 0.0, "learner_wall_s": 0.0}
+    assert dataclasses.replace(outcome, **wall) == dataclasses.replace(again, **wall)
+    assert math.isfinite(outcome.trial_return) and outcome.options >= 1
 
 
-def dataclass_without_wall(outcome: Any, like: Any) -> Any:
-    """``outcome`` with the wall-clock fields of ``like``, so the two compare on the rest."""
-    import dataclasses
-
-    return dataclasses.replace(
-        outcome, walker_wall_s=like.walker_wall_s, learner_wall_s=like.learner_wall_s
-    )
+def test_the_initial_policy_is_u_zero_and_the_robot_falls_with_it() -> None:
+    """Fig. 4 (top): the nominal pattern alone does not walk the full 15 s."""
+    config = load_config("sim")
+    walker = pmrl.Walker(config=config.walker)
+    outcome = run_trial(walker, pmrl.PoincareLearner(config.learner), seed=reset_seed(0, 1))
+    assert outcome.fell and not outcome.success
+    assert outcome.duration_s < config.walker["time_limit_s"]

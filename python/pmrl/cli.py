@@ -148,9 +148,13 @@ def _reproduce(args: argparse.Namespace) -> int:
             f"{s.seed:>4} {first:>13} {walk:>14} {counts['value']:>5} {counts['policy']:>5} "
             f"{counts['map1']:>5} {counts['map2']:>5} {s.wall_s:>8.1f}"
         )
-    successes = sum(s.first_success_trial is not None for s in summaries)
-    print(f"{successes}/{len(summaries)} seeds walked to the trial limit within "
-          f"{config.trial.n_trials} trials")
+    n = len(summaries)
+    walked = sum(s.first_success_trial is not None for s in summaries)
+    final = sum(s.final_success for s in summaries)
+    print(
+        f"{walked}/{n} seeds had a successful trial within {config.trial.n_trials} trials; "
+        f"the final greedy policy of {final}/{n} walks to the limit"
+    )
     print(f"summary: {out}/{SUMMARY_JSON}")
     print(f"curves: {out}/curves.png")
     return 0

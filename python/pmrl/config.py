@@ -2,7 +2,10 @@
 
 A run is described by four sections: ``learner`` (:class:`~pmrl.LearnerConfig`), ``schedule``
 (:class:`~pmrl.LinearDecaySigma`), ``trial`` (:class:`TrialConfig`) and ``walker``, a plain table
-handed as is to the Rust walker (``pmrl.Walker(config=...)``), which validates its own keys.
+handed as is to the Rust walker (``pmrl.Walker(config=...)``), which validates its own keys. The
+walker owns everything about a single trial: the robot, pattern, reward, the discount γ per tick
+(``discount_per_step``) and the trial's limits (``time_limit_s``, ``step_limit``, the initial
+``state_machine_steps``), so each of these has one home.
 
 The presets ``sim`` (paper §III) and ``robot`` (§IV, run against the simulator) are TOML files
 shipped inside the package (``pmrl/presets/*.toml``). :func:`load_config` starts from a preset and
@@ -16,7 +19,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import math
 import os
 import sys
 from collections.abc import Mapping
@@ -39,19 +41,11 @@ PRESETS = ("sim", "robot")
 
 @dataclasses.dataclass(frozen=True)
 class TrialConfig:
-    """How a run is divided into trials and when a trial ends (paper §III, §IV)."""
+    """How a run is divided into trials (paper §III, §IV); when one trial ends is the walker's
+    ``time_limit_s`` / ``step_limit``."""
 
     n_trials: int = setting(200, "number of trials in the run")
-    seed: int = setting(0, "seed of the run's random generator (exploration noise)")
-    max_duration_s: float = setting(
-        15.0, "a trial succeeds and ends after this much walking [s]; inf for no time limit"
-    )
-    max_steps: int = setting(
-        0, "a trial ends after this many steps (touchdowns, initial ones included); 0 for no limit"
-    )
-    initial_state_machine_steps: int = setting(
-        0, "steps driven by the state-machine controller before the learner acts"
-    )
+    seed: int = setting(0, "seed of the run: exploration noise and the walker's resets")
     evaluate_every: int = setting(
         0, "a greedy trial (σ = 0, no learning) after every this many trials; 0: after the last"
     )
@@ -61,29 +55,10 @@ class TrialConfig:
         require(self.n_trials >= 1, "n_trials", self.n_trials, "an integer >= 1")
         require(self.seed >= 0, "seed", self.seed, "an integer >= 0")
         require(
-            self.max_duration_s > 0,
-            "max_duration_s",
-            self.max_duration_s,
-            "a duration > 0 [s] (inf for no limit)",
-        )
-        require(self.max_steps >= 0, "max_steps", self.max_steps, "an integer >= 0 (0: no limit)")
-        require(
-            self.initial_state_machine_steps >= 0,
-            "initial_state_machine_steps",
-            self.initial_state_machine_steps,
-            "an integer >= 0",
-        )
-        require(
             self.evaluate_every >= 0,
             "evaluate_every",
             self.evaluate_every,
             "an integer >= 0 (0: only after the last trial)",
-        )
-        require(
-            math.isfinite(self.max_duration_s) or self.max_steps > 0,
-            "max_duration_s",
-            self.max_duration_s,
-            "a finite duration when max_steps = 0 (a trial needs some limit)",
         )
 
     @classmethod
@@ -127,16 +102,6 @@ class Config:
             if not isinstance(value, section_type):
                 raise ConfigError(name, value, f"a {section_type.__name__}")
         object.__setattr__(self, "walker", _checked_table("walker", self.walker))
-
-    @property
-    def walker_config(self) -> dict[str, Any]:
-        """The table for ``pmrl.Walker(config=...)``: ``walker`` plus the learner's γ per tick.
-
-        The walker discounts rewards per 1 ms tick (eq. 15); the learner's one γ setting
-        (``learner.discount_per_second``) is handed to it as ``discount_per_step`` so the two can
-        never disagree. Setting ``discount_per_step`` in the walker table is therefore refused.
-        """
-        return {**copy.deepcopy(self.walker), "discount_per_step": self.learner.discount_per_step}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Config:
@@ -265,12 +230,6 @@ def _checked_table(path: str, table: Any) -> dict[str, Any]:
         if not isinstance(key, str):
             raise ConfigError(f"{path}.{key!r}", value, "a string key")
         checked[key] = _checked_value(f"{path}.{key}", value)
-    if path == "walker" and "discount_per_step" in checked:
-        raise ConfigError(
-            "walker.discount_per_step",
-            checked["discount_per_step"],
-            "no value here: set learner.discount_per_second (the walker gets it from there)",
-        )
     return checked
 
 

@@ -9,14 +9,9 @@ its rate (Fig. 1). Actions u are via-point shifts in rad, in the walker's action
 
 Choices the paper leaves open, with their reasons:
 
-- Discount γ: 0.8 per second of walking (``discount_per_second``). The walker discounts per
-  1 ms tick with γ_tick = 0.8^0.001 ≈ 0.999777 (eq. 15 counts t in ticks), so an option lasting
-  τ seconds is discounted by 0.8^τ: ≈ 0.90 per half cycle of the sim's T = 0.9 s, a horizon of
-  about 1/(1 − 0.9) = 10 half cycles ≈ 4.5 s. That is long enough for V to see a fall a few steps
-  ahead (a −1 penalty 2 s away still weighs 0.64) and short enough that the robot preset's
-  survival reward (0.1 per half cycle) sums to ≈ 1, the size of the fall penalty, so neither
-  swamps the other. It is set per second, not per tick or per option, so that it keeps its
-  meaning across the presets' different periods T and any change of tick.
+- Discount γ: not a learner setting. The walker discounts per 1 ms tick with its own
+  ``discount_per_step`` (the ``[walker]`` table of the presets) and reports each option's
+  discounted reward and γ^(t_T − t) (eq. 15); the learner consumes them, so γ has one owner.
 - Action clip ±0.3 rad (``action_low``/``action_high``): a guard so that neither exploration
   (σ ≤ 0.11 rad) nor a diverging policy can command via-points far outside the pattern; about
   three times the largest exploration σ. Policy targets are clipped to the same box.
@@ -34,9 +29,6 @@ from pmrl._fields import coerce_fields, reject_unknown, require, setting, to_pla
 
 STATE_DIM = 2
 """Dimension of the learner's state x = (d, ḋ)."""
-
-CONTROL_PERIOD_S = 0.001
-"""The walker's tick Δt [s] (paper §II-D): the walker discounts by γ per tick of this length."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -76,9 +68,6 @@ class LearnerConfig:
     )
     value_learning_rate: float = setting(0.2, "β: V(x) moves by β·δ towards the TD target (eq. 16)")
     policy_learning_rate: float = setting(0.2, "α: step of A(x) along ∂V/∂x·∂f/∂u (eq. 19)")
-    discount_per_second: float = setting(
-        0.8, "γ per second of walking; the walker discounts by γ^Δt per 1 ms tick (eq. 13, 15)"
-    )
     action_low: tuple[float, ...] = setting(
         (-0.3, -0.3), "lower clip of each action u (via-point shift) [rad]; sets the action count"
     )
@@ -96,11 +85,6 @@ class LearnerConfig:
     def n_actions(self) -> int:
         """Number of action components, the length of ``action_low``."""
         return len(self.action_low)
-
-    @property
-    def discount_per_step(self) -> float:
-        """γ per walker tick: ``discount_per_second ** CONTROL_PERIOD_S``."""
-        return self.discount_per_second**CONTROL_PERIOD_S
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> LearnerConfig:
@@ -162,12 +146,6 @@ class LearnerConfig:
         for name in ("value_learning_rate", "policy_learning_rate"):
             value = getattr(self, name)
             require(math.isfinite(value) and value > 0, name, value, "a finite number > 0")
-        require(
-            0 < self.discount_per_second <= 1,
-            "discount_per_second",
-            self.discount_per_second,
-            "a number in (0, 1]",
-        )
 
     def _check_actions(self) -> None:
         require(len(self.action_low) >= 1, "action_low", self.action_low, "at least one action")

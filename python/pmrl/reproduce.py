@@ -38,6 +38,8 @@ class SeedSummary:
     """First trial that reached the limit without a fall; None if none did."""
     final_walk_s: float | None
     """Simulated time the final greedy policy walked [s]."""
+    final_success: bool
+    """The final greedy trial reached the limit without a fall, moving forward."""
     rf_counts: dict[str, int]
     """Receptive fields at the end: ``{value, policy, map1, map2}``."""
     wall_s: float
@@ -109,6 +111,7 @@ def train_seed(config: Config, out_dir: Path) -> SeedSummary:
         seed=config.trial.seed,
         first_success_trial=result.first_success_trial,
         final_walk_s=result.final_walk_s,
+        final_success=bool(result.evaluations) and result.evaluations[-1].success,
         rf_counts=result.learner.rf_counts(),
         wall_s=time.perf_counter() - started,
         sim_ticks=sum(r.sim_ticks for r in records),

@@ -3,15 +3,17 @@
 Read top to bottom, the way a run goes:
 
 1. :func:`train` makes (or, with ``resume``, reopens) ``runs/<run-name>/`` and writes the resolved
-   configuration there as ``config.toml``.
+   configuration there as ``config.toml`` (the walker table with every one of the walker's keys,
+   so the run directory says exactly what was simulated).
 2. Each trial (:func:`run_trial`): ``walker.reset(seed)`` runs the manually designed initial step up
    to the first Poincaré section; then, section after section, ``learner.act`` draws the action
    (σ from the schedule for the 1-based trial number), ``walker.run_option`` walks the half cycle
    and ``learner.learn`` updates V, A and the section's map at once (online learning). The trial
-   ends with a fall, or at the first section at or after the trial's limit (``max_duration_s`` of
-   simulated time, or ``max_steps`` touchdowns); that last option reached its section, so it is
-   learned from as a truncation (``timed_out``: the learner still bootstraps from V there). No
-   option is ever cut mid-cycle, so no partial option is learned from.
+   ends with a fall or when the walker's limit is reached (``time_limit_s`` of simulated time or
+   ``step_limit`` touchdowns, the walker's keys). At the limit the walker stops mid-option: that
+   partial option did not reach a section, so it is **not** learned from (its reward still counts
+   in the trial's return); had it reached its section exactly at the limit it would be learned
+   as a truncation (``timed_out``: the learner bootstraps from V there).
 3. After each trial: a row appended to ``trials.csv`` (flushed), optionally a greedy evaluation
    (σ = 0, no learning, no random numbers drawn), and the checkpoint, written atomically.
 4. At the end: a greedy evaluation (``final_walk_s``), ``learning_curve.png`` (+ CSV, the paper's
@@ -54,18 +56,18 @@ WALL_CLOCK_COLUMNS = ("walker_wall_s", "learner_wall_s", "wall_s")
 
 
 class SectionResult(Protocol):
-    """What a walker reports at a Poincaré section (or at a fall), as the trainer reads it."""
+    """What a walker reports at a Poincaré section, a fall or the trial's limit (as read here)."""
 
     @property
     def x(self) -> NDArray[np.float64]: ...
     @property
-    def section(self) -> int: ...
+    def section(self) -> int | None: ...
     @property
-    def reward(self) -> float: ...
+    def discounted_reward(self) -> float: ...
     @property
     def discount(self) -> float: ...
     @property
-    def undiscounted_reward(self) -> float: ...
+    def reward(self) -> float: ...
     @property
     def ticks(self) -> int: ...
     @property
@@ -77,12 +79,14 @@ class SectionResult(Protocol):
     @property
     def steps(self) -> int: ...
     @property
-    def distance_m(self) -> float: ...
+    def hip_position_m(self) -> tuple[float, float]: ...
 
 
 class Walker(Protocol):
     """The seam of DESIGN.md: the simulated ``pmrl.Walker`` and a hardware walker both honour it."""
 
+    @property
+    def config(self) -> dict[str, Any]: ...
     def reset(self, seed: int = 0) -> SectionResult: ...
     def run_option(self, u: ArrayLike) -> SectionResult: ...
 
@@ -94,17 +98,18 @@ class TrialRecord:
     trial: int
     """1-based trial number."""
     trial_return: float
-    """Accumulated (undiscounted) reward of the trial's options."""
+    """Accumulated (undiscounted) reward of the trial's options (the initial step's excluded)."""
     duration_s: float
     """Simulated time from the reset to the trial's end (fall or limit) [s]."""
     steps: int
     """Touchdowns walked in the trial, the initial step's included."""
     options: int
-    """Options (half cycles) the learner chose and learned from."""
+    """Options (half cycles) the learner chose; all but a last one cut by the limit learned."""
     fell: bool
     """The trial ended in a fall."""
     success: bool
-    """The trial reached its limit without a fall, moving forward (the paper's successful trial)."""
+    """The trial reached its limit without a fall, the hip ahead of where the first option
+    started (the paper's successful trial)."""
     sigma: float
     """Exploration σ of the trial [rad]."""
     rf_value: int
@@ -176,7 +181,7 @@ class TrainResult:
 
     def verdict(self) -> str:
         """One line: when the robot first walked to the limit and how far the final policy walks."""
-        limit = _limit_text(self.config.trial)
+        limit = _limit_text(self.config.walker)
         first = self.first_success_trial
         head = (
             f"walked {limit} first at trial {first}"
@@ -228,58 +233,57 @@ class TrialOutcome:
 def run_trial(
     walker: Walker,
     learner: PoincareLearner,
-    limits: TrialConfig,
     *,
     seed: int,
     sigma: float = 0.0,
     rng: np.random.Generator | None = None,
 ) -> TrialOutcome:
-    """Walk one trial from ``walker.reset(seed)`` until a fall or the first section past a limit.
+    """Walk one trial from ``walker.reset(seed)`` until a fall or the walker's limit.
 
     With a generator ``rng`` the trial trains: actions ``learner.act(x, sigma, rng)`` and a
-    ``learner.learn`` after every option. Without one it evaluates: greedy actions, no learning,
-    no random numbers drawn.
+    ``learner.learn`` after every option that reached a section or fell. Without one it
+    evaluates: greedy actions, no learning, no random numbers drawn.
     """
     walker_s = learner_s = 0.0
     start = time.perf_counter()
-    here = walker.reset(seed=seed)
+    first = here = last = walker.reset(seed=seed)
     walker_s += time.perf_counter() - start
-    ticks, trial_return, options = here.ticks, 0.0, 0
-    ended_by_limit = not here.fell and _limit_reached(here, limits)
-    last = here
-    while not (last.fell or ended_by_limit):
+    ticks, trial_return, options = first.ticks, 0.0, 0
+    while not (last.fell or last.timed_out):
+        assert here.section is not None, "a walker that neither fell nor timed out is at a section"
         start = time.perf_counter()
         u = learner.greedy(here.x) if rng is None else learner.act(here.x, sigma, rng)
         middle = time.perf_counter()
         last = walker.run_option(u)
         end = time.perf_counter()
         walker_s += end - middle
-        ended_by_limit = last.timed_out or (not last.fell and _limit_reached(last, limits))
-        if rng is not None:
+        complete = last.fell or last.section is not None
+        if rng is not None and complete:
             learner.learn(
                 SectionTransition(
                     x=here.x,
                     section=here.section,
                     u=u,
-                    reward=last.reward,
+                    reward=last.discounted_reward,
                     discount=last.discount,
                     x_next=None if last.fell else last.x,
                     fell=last.fell,
-                    timed_out=ended_by_limit,
+                    timed_out=last.timed_out,
                 )
             )
         learner_s += (middle - start) + (time.perf_counter() - end)
         ticks += last.ticks
-        trial_return += last.undiscounted_reward
+        trial_return += last.reward
         options += 1
         here = last
+    forward = last.hip_position_m[0] > first.hip_position_m[0]
     return TrialOutcome(
         trial_return=trial_return,
         duration_s=last.time_s,
         steps=last.steps,
         options=options,
         fell=last.fell,
-        success=not last.fell and ended_by_limit and last.distance_m > 0,
+        success=last.timed_out and not last.fell and forward,
         sim_ticks=ticks,
         walker_wall_s=walker_s,
         learner_wall_s=learner_s,
@@ -301,14 +305,16 @@ def train(
     ``seed<seed>-<UTC time>``; an existing directory is refused). ``resume`` reopens a run
     directory instead and continues after its last checkpointed trial with the configuration saved
     there (``config``, if given, must equal it). ``walker`` defaults to
-    ``pmrl.Walker(config=config.walker_config)``; it must be freshly made (reset per trial).
+    ``pmrl.Walker(config=config.walker)``; ``walker.config`` (every walker key, resolved) replaces
+    the walker table in the saved and returned configuration.
     Ctrl-C raises :class:`TrainingInterrupted` once the last complete trial is saved.
     """
     if resume is not None:
         run_dir = Path(resume)
         state = _checkpoint.load(run_dir)
         saved = Config.from_dict(state["config"])
-        if config is not None and config != saved:
+        walker = _make_walker(saved) if walker is None else walker
+        if config is not None and _resolved(config, _make_walker(config)) != saved:
             raise ValueError(f"config differs from the one saved in {run_dir}: resume takes none")
         config = saved
         learner: PoincareLearner = state["learner"]
@@ -320,6 +326,8 @@ def train(
         config = load_config("sim") if config is None else config
         if not isinstance(config, Config):
             raise TypeError(f"config = {config!r}: expected a pmrl.Config (see pmrl.load_config)")
+        walker = _make_walker(config) if walker is None else walker
+        config = _resolved(config, walker)
         run_dir = _new_run_dir(Path(out_dir), run_name or _default_run_name(config))
         with atomic_open(run_dir / CONFIG_NAME, "w") as file:
             file.write(config.to_toml())
@@ -328,11 +336,6 @@ def train(
         rng = np.random.default_rng(config.trial.seed)
         records, evaluations = [], []
         _save(run_dir, config, learner, rng, records, evaluations)
-    if walker is None:
-        from pmrl._core import Walker as SimWalker
-
-        walker = SimWalker(config=config.walker_config)
-
     limits = config.trial
     bar = Progress(limits.n_trials) if progress else None
     try:
@@ -342,7 +345,7 @@ def train(
                 started = time.perf_counter()
                 sigma = config.schedule(trial)
                 seed = reset_seed(limits.seed, trial)
-                outcome = run_trial(walker, learner, limits, seed=seed, sigma=sigma, rng=rng)
+                outcome = run_trial(walker, learner, seed=seed, sigma=sigma, rng=rng)
                 if _evaluates_after(trial, limits):
                     evaluations.append(_evaluate(walker, learner, limits, trial))
                 counts = learner.rf_counts()
@@ -395,11 +398,22 @@ def _write_figures(run_dir: Path, learner: PoincareLearner) -> None:
     value_function(learner, run_dir / VALUE_NAME)
 
 
+def _make_walker(config: Config) -> Walker:
+    from pmrl._core import Walker as SimulatedWalker
+
+    return SimulatedWalker(config=config.walker)
+
+
+def _resolved(config: Config, walker: Walker) -> Config:
+    """``config`` with its walker table replaced by every key of the walker it made."""
+    return dataclasses.replace(config, walker=dict(walker.config))
+
+
 def _evaluate(
     walker: Walker, learner: PoincareLearner, limits: TrialConfig, trial: int
 ) -> Evaluation:
     seed = reset_seed(limits.seed, trial, evaluation=True)
-    outcome = run_trial(walker, learner, limits, seed=seed)
+    outcome = run_trial(walker, learner, seed=seed)
     return Evaluation(
         trial=trial,
         walk_s=outcome.duration_s,
@@ -439,14 +453,12 @@ def _save(
     )
 
 
-def _limit_reached(result: SectionResult, limits: TrialConfig) -> bool:
-    return result.time_s >= limits.max_duration_s or (
-        limits.max_steps > 0 and result.steps >= limits.max_steps
-    )
-
-
-def _limit_text(limits: TrialConfig) -> str:
-    return f"{limits.max_steps} steps" if limits.max_steps > 0 else f"{limits.max_duration_s:g} s"
+def _limit_text(walker_config: dict[str, Any]) -> str:
+    steps = walker_config.get("step_limit", 0)
+    if steps:
+        return f"{steps:g} steps"
+    seconds = walker_config.get("time_limit_s")
+    return "to the limit" if seconds is None else f"{seconds:g} s"
 
 
 def _default_run_name(config: Config) -> str:
