@@ -10,6 +10,7 @@ mod minjerk;
 mod pattern;
 mod plant;
 mod rfwr;
+mod walker;
 
 use pyo3::prelude::*;
 
@@ -22,5 +23,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     controller::register(m)?;
     plant::register(m)?;
     rfwr::register(m)?;
+    walker::register(m)?;
     Ok(())
 }
