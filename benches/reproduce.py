@@ -41,7 +41,7 @@ def zero_action_walks(config: pmrl.Config, resets: int) -> list[dict[str, Any]]:
         result = walker.reset(seed=reset_seed(config.trial.seed, trial))
         while not (result.fell or result.timed_out):
             result = walker.run_option(zero)
-        walks.append({"time_s": result.time_s, "steps": result.steps, "fell": result.fell})
+        walks.append({"time_s": result.time, "steps": result.steps, "fell": result.fell})
     return walks
 
 

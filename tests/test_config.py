@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+import pmrl
 from pmrl import (
     PRESETS,
     Config,
@@ -223,3 +224,11 @@ def test_every_field_has_help_text() -> None:
 
     for section in (LearnerConfig, LinearDecaySigma, TrialConfig, Config):
         assert all(text.strip() for text in field_help(section).values()), section
+
+
+@pytest.mark.parametrize(("preset", "walker_preset"), [("sim", "simulation"), ("robot", "robot")])
+def test_preset_walker_tables_resolve_to_the_walkers_own_presets(
+    preset: str, walker_preset: str
+) -> None:
+    resolved = pmrl.Walker(config=load_config(preset).walker).config
+    assert resolved == pmrl.Walker.default_config(walker_preset)

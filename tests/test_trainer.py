@@ -173,7 +173,7 @@ def test_ctrl_c_saves_the_last_complete_trial_and_resume_is_bit_identical(tmp_pa
 
 
 def test_a_killed_process_resumes_to_the_uninterrupted_result(tmp_path: Path) -> None:
-    config = short_config(**{"trial.n_trials": 8})
+    config = short_config(**{"trial.n_trials": 30})
     config_file = tmp_path / "short.toml"
     config_file.write_text(config.to_toml())
     command = [sys.executable, "-m", "pmrl", "train", "--config", os.fspath(config_file)]
@@ -188,7 +188,7 @@ def test_a_killed_process_resumes_to_the_uninterrupted_result(tmp_path: Path) ->
     process.send_signal(signal.SIGKILL)
     process.wait()
     completed = _checkpoint.load(tmp_path / "killed")["completed_trials"]
-    assert 2 <= completed < 8, "the run must be killed part way"
+    assert 2 <= completed < 30, "the run must be killed part way"
 
     resumed = train(resume=tmp_path / "killed", progress=False)
     whole = train(config, out_dir=tmp_path, run_name="whole", progress=False)

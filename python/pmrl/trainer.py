@@ -75,11 +75,11 @@ class SectionResult(Protocol):
     @property
     def timed_out(self) -> bool: ...
     @property
-    def time_s(self) -> float: ...
+    def time(self) -> float: ...
     @property
     def steps(self) -> int: ...
     @property
-    def hip_position_m(self) -> tuple[float, float]: ...
+    def hip_position(self) -> tuple[float, float]: ...
 
 
 class Walker(Protocol):
@@ -276,10 +276,10 @@ def run_trial(
         trial_return += last.reward
         options += 1
         here = last
-    forward = last.hip_position_m[0] > first.hip_position_m[0]
+    forward = last.hip_position[0] > first.hip_position[0]
     return TrialOutcome(
         trial_return=trial_return,
-        duration_s=last.time_s,
+        duration_s=last.time,
         steps=last.steps,
         options=options,
         fell=last.fell,
