@@ -21,14 +21,22 @@ from pmrl import (
 from pmrl.config import preset_dict
 
 
-def test_sim_preset_is_the_paper_section_iii() -> None:
+def test_sim_preset_is_the_paper_section_iii_with_the_documented_deviations() -> None:
     config = load_config("sim")
-    assert config.learner == LearnerConfig()
+    # docs/deviations.md: the paper's settings do not learn on this walker; these three do.
+    assert config.learner == dataclasses.replace(
+        LearnerConfig(),
+        map_metric=(2500.0, 225.0, 25.0, 25.0),
+        policy_learning_rate=5.0,
+        action_low=(-0.6, -0.6),
+        action_high=(0.6, 0.6),
+    )
+    assert LearnerConfig().map_metric == (2500.0, 225.0, 1600.0, 1600.0)
+    assert LearnerConfig().policy_learning_rate == 0.2
     assert config.learner.value_metric == (2500.0, 90.0)
-    assert config.learner.map_metric == (2500.0, 225.0, 1600.0, 1600.0)
     assert config.learner.grid_counts == (20, 20)
     assert config.learner.a_min == math.exp(-0.5)
-    assert (config.learner.value_learning_rate, config.learner.policy_learning_rate) == (0.2, 0.2)
+    assert config.learner.value_learning_rate == 0.2
     assert config.learner.n_actions == 2
     assert config.schedule == LinearDecaySigma.for_sim()
     assert config.trial == TrialConfig(n_trials=200, seed=0, evaluate_every=0)
@@ -47,7 +55,9 @@ def test_sim_preset_is_the_paper_section_iii() -> None:
 
 def test_robot_preset_is_the_paper_section_iv() -> None:
     config = load_config("robot")
-    assert config.learner.map_metric == (2500.0, 90.0, 1600.0)
+    assert config.learner.map_metric == (2500.0, 90.0, 25.0)  # §IV: 1600 (docs/deviations.md)
+    assert config.learner.policy_learning_rate == 5.0  # paper 0.2 (docs/deviations.md)
+    assert (config.learner.action_low, config.learner.action_high) == ((-0.6,), (0.6,))
     assert config.learner.n_actions == 1
     assert config.learner.policy_metric == (2500.0, 90.0)
     assert config.schedule == LinearDecaySigma.for_robot()
@@ -162,7 +172,7 @@ def test_ill_typed_field_in_a_toml_file_is_named(tmp_path: Path) -> None:
         ({"learner.value_metric": [2500.0, -1.0]}, "learner.value_metric"),
         ({"learner.map_metric": [2500.0, 90.0, 1600.0]}, "learner.map_metric"),
         ({"learner.action_high": [0.3]}, "learner.action_high"),
-        ({"learner.action_high": [0.3, -0.4]}, "learner.action_high"),
+        ({"learner.action_high": [0.3, -0.7]}, "learner.action_high"),
         ({"learner.action_low": [], "learner.action_high": []}, "learner.action_low"),
         ({"trial.n_trials": 0}, "trial.n_trials"),
         ({"trial.seed": -1}, "trial.seed"),
