@@ -7,8 +7,9 @@ Run: python benches/reproduce.py [--preset sim] [--seeds 10] [--trials N] [--job
 2. :func:`pmrl.reproduce` over the seeds, timed on the wall clock; the per-seed table, and from
    the runs' time accounting the simulation ticks per second inside the walker and over the
    whole run, and the share of wall time outside the walker.
-3. cProfile of one short single-process run: the time in Rust (calls into ``pmrl._core``: the
-   walker and the RFWR models) against the time in Python (everything else).
+3. cProfile of ``--profile-trials`` training trials in one process (after as many unprofiled
+   ones): the time in Rust (calls into ``pmrl._core``: the walker and the RFWR models) against
+   the time in Python (everything else, the profiler's own overhead included).
 
 Writes the runs and ``bench.json`` (every number printed) under ``--out``.
 """
@@ -17,11 +18,9 @@ from __future__ import annotations
 
 import argparse
 import cProfile
-import dataclasses
 import json
 import os
 import pstats
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -29,7 +28,7 @@ from typing import Any
 import numpy as np
 
 import pmrl
-from pmrl.trainer import reset_seed
+from pmrl.trainer import reset_seed, run_trial
 
 
 def zero_action_walks(config: pmrl.Config, resets: int) -> list[dict[str, Any]]:
@@ -46,13 +45,23 @@ def zero_action_walks(config: pmrl.Config, resets: int) -> list[dict[str, Any]]:
 
 
 def rust_share(config: pmrl.Config, trials: int) -> dict[str, float]:
-    """Profile ``trials`` training trials in this process; split time into Rust and Python."""
-    short = dataclasses.replace(config, trial=dataclasses.replace(config.trial, n_trials=trials))
+    """Profile ``trials`` training trials (the trial loop only: no checkpoints or figures) after
+    training ``trials`` unprofiled ones, so that the robot walks; split their time into Rust and
+    Python. The profiler's own per-call cost lands on Python: an upper bound of its share."""
+    walker = pmrl.Walker(config=config.walker)
+    learner = pmrl.PoincareLearner(config.learner)
+    rng = np.random.default_rng(config.trial.seed)
+
+    def trials_from(first: int) -> None:
+        for trial in range(first, first + trials):
+            seed = reset_seed(config.trial.seed, trial)
+            run_trial(walker, learner, seed=seed, sigma=config.schedule(trial), rng=rng)
+
+    trials_from(1)
     profile = cProfile.Profile()
-    with tempfile.TemporaryDirectory() as out:
-        started = time.perf_counter()
-        profile.runcall(pmrl.train, short, out_dir=out, run_name="profile", progress=False)
-        wall = time.perf_counter() - started
+    started = time.perf_counter()
+    profile.runcall(trials_from, trials + 1)
+    wall = time.perf_counter() - started
     stats = pstats.Stats(profile).stats  # type: ignore[attr-defined]
     # Own time of methods of pmrl._core classes (Walker, RFWR) is Rust; the rest is Python
     # (numpy's C calls made by the Python glue included).
@@ -68,7 +77,7 @@ def main() -> None:
     parser.add_argument("--trials", type=int, help="trials per seed (default: the preset's)")
     parser.add_argument("--jobs", type=int, default=os.cpu_count())
     parser.add_argument("--out", default="runs/bench-reproduce")
-    parser.add_argument("--profile-trials", type=int, default=20)
+    parser.add_argument("--profile-trials", type=int, default=40)
     args = parser.parse_args()
 
     overrides = {} if args.trials is None else {"trial.n_trials": args.trials}

@@ -103,7 +103,10 @@ def test_a_short_run_writes_the_run_directory(tmp_path: Path, preset: str) -> No
 
 
 def test_the_checkpoint_reloads_the_learner_bit_for_bit(tmp_path: Path) -> None:
-    result = train(short_config(), out_dir=tmp_path, run_name="run", progress=False)
+    config = short_config(**{"trial.evaluate_every": 2})
+    result = train(config, out_dir=tmp_path, run_name="run", progress=False)
+    assert [e.trial for e in result.evaluations] == [2, 3]
+    assert len(read_rows(tmp_path / "run" / "evaluations.csv")) == 2
     state = _checkpoint.load(result.run_dir)
     assert state["completed_trials"] == 3
     assert model_bytes(state["learner"]) == model_bytes(result.learner)

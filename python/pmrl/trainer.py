@@ -40,6 +40,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pmrl import _checkpoint
+from pmrl._core import Walker as SimulatedWalker
 from pmrl._progress import Progress
 from pmrl.config import Config, TrialConfig, load_config
 from pmrl.learner import PoincareLearner, SectionTransition
@@ -132,11 +133,12 @@ class TrialRecord:
     @staticmethod
     def csv_header() -> list[str]:
         """Column names of ``trials.csv``."""
-        return ["return" if f.name == "trial_return" else f.name for f in _fields(TrialRecord)]
+        names = [f.name for f in dataclasses.fields(TrialRecord)]
+        return ["return" if name == "trial_return" else name for name in names]
 
     def csv_row(self) -> list[Any]:
         """The values in :meth:`csv_header` order (floats written exactly, with ``repr``)."""
-        return [_csv_value(getattr(self, f.name)) for f in _fields(TrialRecord)]
+        return [_csv_value(getattr(self, f.name)) for f in dataclasses.fields(TrialRecord)]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -357,7 +359,7 @@ def train(
                     rf_map1=counts["map1"],
                     rf_map2=counts["map2"],
                     wall_s=time.perf_counter() - started,
-                    **{f.name: getattr(outcome, f.name) for f in _fields(TrialOutcome)},
+                    **{f.name: getattr(outcome, f.name) for f in dataclasses.fields(TrialOutcome)},
                 )
                 records.append(record)
                 rows.writerow(record.csv_row())
@@ -399,8 +401,6 @@ def _write_figures(run_dir: Path, learner: PoincareLearner) -> None:
 
 
 def _make_walker(config: Config) -> Walker:
-    from pmrl._core import Walker as SimulatedWalker
-
     return SimulatedWalker(config=config.walker)
 
 
@@ -439,8 +439,8 @@ def _save(
     """Checkpoint after ``len(records)`` complete trials, and the evaluations table beside it."""
     write_csv(
         run_dir / EVALUATIONS_NAME,
-        [f.name for f in _fields(Evaluation)],
-        ([_csv_value(getattr(e, f.name)) for f in _fields(Evaluation)] for e in evaluations),
+        [f.name for f in dataclasses.fields(Evaluation)],
+        ([_csv_value(v) for v in dataclasses.astuple(e)] for e in evaluations),
     )
     _checkpoint.save(
         run_dir,
@@ -474,10 +474,6 @@ def _new_run_dir(out_dir: Path, run_name: str) -> Path:
         )
     run_dir.mkdir(parents=True)
     return run_dir
-
-
-def _fields(cls: type) -> tuple[dataclasses.Field[Any], ...]:
-    return dataclasses.fields(cls)
 
 
 def _csv_value(value: Any) -> Any:
