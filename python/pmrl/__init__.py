@@ -26,7 +26,9 @@ from pmrl._fields import ConfigError
 from pmrl.config import PRESETS, Config, TrialConfig, load_config
 from pmrl.learner import LearnStep, PoincareLearner, SectionTransition
 from pmrl.learner_config import LearnerConfig
+from pmrl.reproduce import SeedSummary, reproduce
 from pmrl.schedules import LinearDecaySigma
+from pmrl.trainer import TrainingInterrupted, TrainResult, TrialRecord, train
 
 __all__ = [
     "BipedSim",
@@ -42,10 +44,16 @@ __all__ = [
     "PoincareLearner",
     "PRESETS",
     "record_state_machine_gait",
+    "reproduce",
     "RFWR",
     "SectionResult",
     "SectionTransition",
+    "SeedSummary",
+    "train",
+    "TrainingInterrupted",
+    "TrainResult",
     "TrialConfig",
+    "TrialRecord",
     "Walker",
     "WalkerTrace",
     "WalkingController",
