@@ -9,7 +9,9 @@ from tests_support import LOCKSTEP, lockstep_robot, sim_robot
 import pmrl
 from pmrl.hardware import HostLoop
 
-TICKS = 1500
+# Long enough for the nominal pattern to fall from the standing posture (about 3.4 s of
+# simulated time since the touchdown debounce; lock-step runs it in about a second).
+TICKS = 5000
 
 
 def direct_run(ticks: int):

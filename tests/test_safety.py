@@ -138,8 +138,12 @@ def test_a_robot_dying_mid_trial_disarms_the_host_within_its_stale_limit():
 
 
 def test_a_dropped_link_disarms_the_host():
+    # Only the link is under test: on a loaded machine the real-time PD on the light shins can
+    # swing a knee past the default joint limit before the link drops, and that trip would win.
+    wide = RobotLimits(joint_angle_low_rad=(-10.0,) * 4, joint_angle_high_rad=(10.0,) * 4)
+    watchdog = SensorWatchdog(stale_after_s=0.1, max_gap_s=0.1)
     with sim_robot("--hanging", "--drop-link-after-s", "0.3", "--watchdog-ms", "500") as (url, _):
-        with NetworkRobot(url, watchdog=SensorWatchdog(stale_after_s=0.1, max_gap_s=0.1)) as robot:
+        with NetworkRobot(url, limits=wide, watchdog=watchdog) as robot:
             robot.arm()
             loop = HostLoop(robot, pmrl.WalkingController(), fall_detector=None)
             with pytest.raises(SafetyTrip, match="no fresh sensor frame"):
