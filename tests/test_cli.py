@@ -75,6 +75,17 @@ def test_train_resume_refuses_configuration_options(tmp_path):
         main(["train", "--resume", str(tmp_path), "--seed", "1"])
 
 
+def test_robot_train_resume_refuses_configuration_options(tmp_path):
+    with pytest.raises(SystemExit, match="--resume takes no --trials"):
+        main(["robot-train", "--robot", "udp://127.0.0.1:9", "--resume", str(tmp_path),
+              "--trials", "2"])
+
+
+def test_robot_train_needs_a_robot():
+    with pytest.raises(SystemExit):
+        main(["robot-train", "--auto-reset"])
+
+
 def test_reproduce_runs_seeds_in_parallel_and_writes_the_summary(tmp_path):
     config = short_config_file(tmp_path)
     out = tmp_path / "repro"

@@ -10,6 +10,7 @@ from typing import Any
 
 from pmrl._fields import field_help
 from pmrl.config import PRESETS, Config, TrialConfig, load_config
+from pmrl.hardware.cli_robot_train import add_robot_train_parser
 from pmrl.hardware.cli_sim_robot import add_sim_robot_parser, run_sim_robot_command
 
 _TRIAL_HELP = field_help(TrialConfig)
@@ -54,6 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--jobs", type=int, help="processes run at once (default: the machine's cores)"
     )
     add_sim_robot_parser(commands)
+    add_robot_train_parser(commands)
     return parser
 
 
@@ -69,6 +71,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     if args.command == "train":
         return _train(args)
+    if args.command == "robot-train":
+        return int(args.run(args))
     if args.command == "sim-robot":
         run_sim_robot_command(args)
         return 0

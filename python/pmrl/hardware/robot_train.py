@@ -1,0 +1,229 @@
+"""Learning on a robot: :func:`pmrl.train` with a :class:`HardwareWalker` over the wire protocol.
+
+:func:`robot_train` connects a :class:`NetworkRobot`, builds the :class:`pmrl.WalkingController`
+from the configuration's walker table (the simulated walker's keys: ``period_s``,
+``phase_reset_rad``, the PD gains, ``min_swing_s``, the pattern) and trains on it. Each trial's
+raw traffic goes to ``<run>/trial-logs/`` (:class:`TrialLog`). Before each trial the robot is
+brought to its initial posture: with ``auto_reset`` by its RESET command (the simulated robot),
+otherwise by the operator, who is prompted.
+
+A safety trip or a lost link during a trial propagates out of :func:`pmrl.train` before that
+trial's checkpoint: the trial's log is renamed ``.aborted`` and nothing of it reaches the
+learner. :func:`robot_train` then reconnects and resumes the run from its last checkpoint
+(``train(resume=run_dir)``), at most ``retries`` times in a row.
+
+Deviation from the simulated walker: the hardware walker cannot run the ``state_machine_steps``
+initial steps of the state-machine controller (§IV) — there is no per-tick binding of the state
+machine. On a robot the trial starts directly with the pattern at ``initial_phase_rad``, on the
+left foot, from the posture the robot was reset to. ``state_machine_steps`` stays in the saved
+configuration (it still names the pattern's origin) but is not executed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from pmrl import _checkpoint
+from pmrl._core import NominalPattern, WalkingController, record_state_machine_gait
+from pmrl._core import Walker as SimulatedWalker
+from pmrl.config import Config
+from pmrl.hardware.robot import NetworkRobot, RobotError
+from pmrl.hardware.safety import SafetyTrip, SensorWatchdog
+from pmrl.hardware.trial_log import TrialLog
+from pmrl.hardware.walker import HardwareWalker, SectionResult, TrialSettings
+from pmrl.trainer import TrainResult, train
+
+TRIAL_LOG_DIR = "trial-logs"
+"""Sub-directory of the run directory holding the raw trial logs."""
+
+PROMPT = "reset the robot, then press Enter "
+
+LINK_ERRORS = (SafetyTrip, RobotError, ConnectionError, OSError)
+"""Errors that abort a trial and lead to a reconnect and a resume."""
+
+LOG = logging.getLogger("pmrl.hardware.robot_train")
+
+
+class RobotWalker:
+    """The trainer's walker on a robot: a :class:`HardwareWalker` whose ``config`` is the resolved
+    walker table (every key of ``pmrl.Walker``), so that the run directory says what was run and
+    a resume rebuilds the same controller. Its :class:`TrialLog` in ``log_dir`` is opened at the
+    first reset, once :func:`pmrl.train` has made the run directory."""
+
+    def __init__(self, hardware: HardwareWalker, table: dict[str, Any], log_dir: Path) -> None:
+        self.hardware = hardware
+        self.log_dir = log_dir
+        self._table = dict(table)
+
+    @property
+    def config(self) -> dict[str, Any]:
+        """The resolved walker table (``pmrl.Walker`` keys)."""
+        return dict(self._table)
+
+    def reset(self, seed: int = 0) -> SectionResult:
+        """Prepares the robot and runs the pattern to the first section (see HardwareWalker)."""
+        if self.hardware.trial_log is None:
+            self.hardware.trial_log = TrialLog(self.log_dir)
+        return self.hardware.reset(seed)
+
+    def run_option(self, u: ArrayLike) -> SectionResult:
+        """Applies ``u`` at the current section and runs to the next one (see HardwareWalker)."""
+        return self.hardware.run_option(np.atleast_1d(np.asarray(u, dtype=np.float64)).tolist())
+
+
+def resolve_walker_table(table: dict[str, Any]) -> dict[str, Any]:
+    """Every ``pmrl.Walker`` key for the walker table ``table`` (validated by the Rust walker)."""
+    return dict(SimulatedWalker(config=table).config)
+
+
+def trial_settings(table: dict[str, Any]) -> TrialSettings:
+    """The hardware trial settings of a resolved walker table."""
+    shin = table["plant.shin_length_m"]
+    return TrialSettings(
+        discount_per_step=table["discount_per_step"],
+        reward=table["reward"],
+        survival_reward=table["survival_reward"],
+        fall_penalty=table["fall_penalty"],
+        torque_cost_weight=table["torque_cost_weight"],
+        velocity_weight=table["velocity_weight"],
+        fall_height_m=table["fall_height_m"],
+        time_limit_s=table["time_limit_s"],
+        step_limit=int(table["step_limit"]),
+        action=table["action"],
+        thigh_length_m=table["plant.thigh_length_m"],
+        shin_length_m=(shin, shin + table["plant.boom_right_shin_extra_length_m"]),
+    )
+
+
+def walking_controller(table: dict[str, Any]) -> WalkingController:
+    """The :class:`pmrl.WalkingController` of a resolved walker table, as the simulated walker
+    builds it (pattern, oscillator, PD gains, torque limit, debounce, initial phase)."""
+    tolerance = table["via_point_tolerance_rad"]
+    if table["pattern"] == "human":
+        pattern = NominalPattern.human(table["human_scale"], tolerance=tolerance)
+    else:
+        prefix = ("plant.", "state_machine.")
+        params, machine = ({k[len(p):]: v for k, v in table.items() if k.startswith(p)}
+                           for p in prefix)
+        phases, hip, knee, _ = record_state_machine_gait(
+            params, machine, initial_hip_velocity=table["initial_hip_velocity_m_s"],
+            fall_height=table["fall_height_m"],
+        )
+        pattern = NominalPattern.from_samples(phases, hip, knee, tolerance=tolerance)
+    limit = table["torque_limit_n_m"]
+    return WalkingController(
+        pattern,
+        period=table["period_s"],
+        reset_phase=table["phase_reset_rad"],
+        position_gain=table["position_gain"],
+        stance_knee_position_gain=table["stance_knee_position_gain"],
+        velocity_gain=table["velocity_gain"],
+        torque_limit=limit if limit > 0 else None,
+        initial_phase=table["initial_phase_rad"],
+        min_swing=table["min_swing_s"],
+    )
+
+
+def robot_train(
+    url: str,
+    config: Config | None = None,
+    *,
+    out_dir: str | os.PathLike[str] = "runs",
+    run_name: str | None = None,
+    resume: str | os.PathLike[str] | None = None,
+    auto_reset: bool = False,
+    prompt: Callable[[str], object] = input,
+    retries: int = 3,
+    retry_wait_s: float = 1.0,
+    stale_after_s: float | None = None,
+    progress: bool = False,
+) -> TrainResult:
+    """Trains ``config`` (or resumes the run directory ``resume``) on the robot at ``url``.
+
+    ``auto_reset`` resets the robot by its RESET command before each trial; otherwise
+    ``prompt(PROMPT)`` waits for the operator. After a safety trip or a lost link the aborted
+    trial is discarded and the run resumes from its checkpoint on a new connection, up to
+    ``retries`` times (waiting ``retry_wait_s`` before each); the last error is then raised,
+    and the run can be resumed later with ``resume``. ``stale_after_s`` overrides the sensor
+    watchdog's stale limit (a lock-step simulated robot needs a lenient one).
+    """
+    if retries < 0:
+        raise ValueError(f"retries = {retries!r}: expected >= 0")
+    if resume is None and config is None:
+        raise TypeError("config = None: give a pmrl.Config, or resume a run directory")
+    if resume is not None:
+        saved = Config.from_dict(_checkpoint.load(Path(resume))["config"])
+        if config is not None and _resolved(config) != saved:
+            raise ValueError(f"config differs from the one saved in {resume}: resume takes none")
+        config = saved
+    assert config is not None
+    table = resolve_walker_table(config.walker)
+    controller = walking_controller(table)
+    settings = trial_settings(table)
+
+    def prepare(robot: NetworkRobot) -> None:
+        if auto_reset:
+            if not robot.reset_posture():
+                raise RobotError("the robot refused RESET: prepare each trial by hand")
+        else:
+            robot.disarm()
+            prompt(PROMPT)
+            robot.reset_posture()
+
+    failures = 0
+    run_dir = None if resume is None else Path(resume)
+    while True:
+        watchdog = SensorWatchdog() if stale_after_s is None else SensorWatchdog(
+            stale_after_s=stale_after_s)
+        robot = NetworkRobot(url, watchdog=watchdog)
+        try:
+            robot.connect()
+            if run_dir is None:
+                run_dir = Path(out_dir) / (run_name or _default_name(config))
+                walker = _walker(robot, controller, settings, table, prepare, run_dir)
+                return train(config, out_dir=out_dir, run_name=run_dir.name,
+                             progress=progress, walker=walker)
+            walker = _walker(robot, controller, settings, table, prepare, run_dir)
+            return train(resume=run_dir, progress=progress, walker=walker)
+        except LINK_ERRORS as error:
+            if run_dir is None or not _checkpoint_exists(run_dir) or failures >= retries:
+                raise
+            failures += 1
+            LOG.warning("trial aborted (%s: %s); reconnecting, try %d of %d",
+                        type(error).__name__, error, failures, retries)
+            time.sleep(retry_wait_s)
+        finally:
+            robot.disconnect()
+
+
+def _walker(
+    robot: NetworkRobot, controller: WalkingController, settings: TrialSettings,
+    table: dict[str, Any], prepare: Callable[[NetworkRobot], None], run_dir: Path,
+) -> RobotWalker:
+    hardware = HardwareWalker(
+        robot, controller, settings, start_phase=table["initial_phase_rad"],
+        start_stance="left", prepare_trial=prepare,
+    )
+    return RobotWalker(hardware, table, run_dir / TRIAL_LOG_DIR)
+
+
+def _resolved(config: Config) -> Config:
+    return dataclasses.replace(config, walker=resolve_walker_table(config.walker))
+
+
+def _checkpoint_exists(run_dir: Path) -> bool:
+    return (run_dir / _checkpoint.FILE_NAME).is_file()
+
+
+def _default_name(config: Config) -> str:
+    stamp = time.strftime("%Y%m%d-%H%M%S", time.gmtime())
+    return f"robot-seed{config.trial.seed}-{stamp}"

@@ -1,0 +1,92 @@
+"""`pmrl robot-train` against the lock-step simulated robot over real loopback: a run directory
+with trials.csv, checkpoint and one raw log per trial; a robot that dies mid-trial leaves that
+trial's log aborted and nothing of it in the learner, and the run resumed against a fresh robot
+equals, bit for bit, the same run never interrupted."""
+
+from __future__ import annotations
+
+import csv
+
+import pytest
+from tests_support import LOCKSTEP, sim_robot
+
+from pmrl import _checkpoint
+from pmrl.config import load_config
+from pmrl.hardware.robot_train import LINK_ERRORS, TRIAL_LOG_DIR, robot_train
+from pmrl.hardware.trial_log import read_log
+from pmrl.trainer import TRIALS_NAME, WALL_CLOCK_COLUMNS
+
+TRIALS = 3
+# Short trials: 1.5 s of robot time at most (the pattern from standing falls within it or not).
+CONFIG = load_config("robot", {"trial": {"n_trials": TRIALS, "seed": 4},
+                               "walker": {"time_limit_s": 1.5}})
+STALE_S = 2.0
+
+
+def reproducible(result):
+    """The records without their wall-clock columns."""
+    return [{k: v for k, v in vars(r).items() if k not in WALL_CLOCK_COLUMNS}
+            for r in result.records]
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs")
+    with sim_robot(*LOCKSTEP) as (url, _):
+        return robot_train(url, CONFIG, out_dir=out, run_name="whole", auto_reset=True,
+                           stale_after_s=STALE_S)
+
+
+def test_auto_reset_run_writes_trials_checkpoint_and_trial_logs(uninterrupted):
+    run = uninterrupted.run_dir
+    with open(run / TRIALS_NAME) as file:
+        rows = list(csv.DictReader(file))
+    assert [int(r["trial"]) for r in rows] == list(range(1, TRIALS + 1))
+    assert _checkpoint.load(run)["completed_trials"] == TRIALS
+    logs = sorted((run / TRIAL_LOG_DIR).iterdir())
+    # One log per training trial and one for the final greedy evaluation, all complete.
+    assert [p.suffix for p in logs] == [".log"] * (TRIALS + 1)
+    for path, record in zip(logs, uninterrupted.records, strict=False):
+        directions = [d for d, _, _ in read_log(path)]
+        assert directions.count(b"R") >= record.sim_ticks > 0
+        assert b"H" in directions and b"A" not in directions
+    assert all(r.fell or r.steps > 0 for r in uninterrupted.records)
+    assert uninterrupted.config.walker["time_limit_s"] == 1.5
+
+
+def test_robot_dying_mid_trial_aborts_it_and_the_run_resumes(tmp_path, uninterrupted):
+    with sim_robot(*LOCKSTEP, "--die-after-s", "0.3") as (url, process):
+        with pytest.raises(LINK_ERRORS):
+            robot_train(url, CONFIG, out_dir=tmp_path, run_name="cut", auto_reset=True,
+                        stale_after_s=STALE_S, retries=1, retry_wait_s=0.1)
+        assert process.wait(timeout=10) != 0
+    run = tmp_path / "cut"
+    assert [p.suffix for p in (run / TRIAL_LOG_DIR).iterdir()] == [".aborted"]
+    assert b"A" in [d for d, _, _ in read_log(next((run / TRIAL_LOG_DIR).iterdir()))]
+    assert _checkpoint.load(run)["completed_trials"] == 0
+    with open(run / TRIALS_NAME) as file:
+        assert len(list(csv.DictReader(file))) == 0
+
+    with sim_robot(*LOCKSTEP) as (url, _):
+        resumed = robot_train(url, resume=run, auto_reset=True, stale_after_s=STALE_S)
+    assert reproducible(resumed) == reproducible(uninterrupted)
+    suffixes = sorted(p.suffix for p in (run / TRIAL_LOG_DIR).iterdir())
+    assert suffixes == [".aborted"] + [".log"] * (TRIALS + 1)
+
+
+def test_without_auto_reset_the_operator_is_prompted_before_each_trial(tmp_path):
+    prompts = []
+    config = load_config("robot", {"trial": {"n_trials": 1}, "walker": {"time_limit_s": 0.5}})
+    with sim_robot(*LOCKSTEP) as (url, _):
+        result = robot_train(url, config, out_dir=tmp_path, run_name="manual",
+                             prompt=prompts.append, stale_after_s=STALE_S)
+    assert len(result.records) == 1
+    assert len(prompts) == 2  # the training trial and the final greedy evaluation
+    assert all("reset the robot" in p for p in prompts)
+
+
+def test_resume_refuses_a_different_config(uninterrupted):
+    other = load_config("robot", {"trial": {"n_trials": TRIALS + 1, "seed": 4},
+                                  "walker": {"time_limit_s": 1.5}})
+    with pytest.raises(ValueError, match="differs"):
+        robot_train("udp://127.0.0.1:9", other, resume=uninterrupted.run_dir)
