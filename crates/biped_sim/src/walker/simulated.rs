@@ -178,14 +178,7 @@ impl Walker {
                     return Ok(None);
                 }
             }
-            self.plant.step(&torques)?;
-            self.ticks += 1;
-            let reading = self.plant.sense();
-            let fell = self.plant.hip_height_m() < self.config.fall_height_m;
-            let mut reward = self.reward.step(&torques, reading.hip_velocity_m_s[0]);
-            if fell {
-                reward += self.reward.fall();
-            }
+            let (_, reward, fell) = self.step_plant(&torques)?;
             ret.push(reward);
             let timed_out = self.ticks >= self.limits.time_ticks;
             if fell || timed_out {
@@ -259,13 +252,9 @@ impl Walker {
         let start_ticks = self.ticks;
         loop {
             let torques = self.pending_torques;
-            self.plant.step(&torques)?;
-            self.ticks += 1;
-            let reading = self.plant.sense();
-            let fell = self.plant.hip_height_m() < self.config.fall_height_m;
-            let mut reward = self.reward.step(&torques, reading.hip_velocity_m_s[0]);
+            let (reading, mut reward, fell) = self.step_plant(&torques)?;
             if fell {
-                ret.push(reward + self.reward.fall());
+                ret.push(reward);
                 return Ok(self.finish(ret, rows, true, false, None, start_ticks));
             }
             let stance = self.controller.stance();
@@ -295,6 +284,21 @@ impl Walker {
                 return Ok(self.finish(ret, rows, false, timed_out, section, start_ticks));
             }
         }
+    }
+
+    /// One 1 ms physics step under `torques` (N·m): steps the plant, counts the tick, and
+    /// returns the new sensor reading, the step's reward (eq. 12 or zero, plus the fall penalty
+    /// when the hip dropped below the fall height) and whether the robot fell.
+    fn step_plant(&mut self, torques: &[f64; 4]) -> Result<(SensorReading, f64, bool)> {
+        self.plant.step(torques)?;
+        self.ticks += 1;
+        let reading = self.plant.sense();
+        let fell = self.plant.hip_height_m() < self.config.fall_height_m;
+        let mut reward = self.reward.step(torques, reading.hip_velocity_m_s[0]);
+        if fell {
+            reward += self.reward.fall();
+        }
+        Ok((reading, reward, fell))
     }
 
     /// The result at the current state of the option that started at tick `start_ticks`;
