@@ -26,7 +26,7 @@ def test_sim_preset_is_the_paper_section_iii_with_the_documented_deviations() ->
     # docs/deviations.md: the paper's settings do not learn on this walker; these three do.
     assert config.learner == dataclasses.replace(
         LearnerConfig(),
-        map_metric=(2500.0, 225.0, 25.0, 25.0),
+        map_metric=(2500.0, 225.0, 4.0, 4.0),
         policy_learning_rate=5.0,
         action_low=(-0.6, -0.6),
         action_high=(0.6, 0.6),
