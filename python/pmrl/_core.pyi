@@ -15,6 +15,7 @@ __all__ = [
     "detect_via_points",
     "NominalPattern",
     "WalkingController",
+    "StateMachineController",
     "BipedSim",
     "RFWR",
     "Walker",
@@ -115,6 +116,8 @@ class WalkingController:
     @property
     def omega(self) -> float: ...
     @property
+    def reset_phase(self) -> float: ...
+    @property
     def stance(self) -> Literal["left", "right"]: ...
     @property
     def section_crossed(self) -> int | None: ...
@@ -132,6 +135,35 @@ class WalkingController:
     def desired_accelerations(self) -> _Floats: ...
     @property
     def pattern(self) -> NominalPattern: ...
+
+@final
+class StateMachineController:
+    def __new__(
+        cls,
+        params: Mapping[str, float] | None = None,
+        *,
+        stance: Literal["left", "right"] = "left",
+        time: float = 0.0,
+    ) -> StateMachineController: ...
+    @staticmethod
+    def default_params() -> dict[str, float]: ...
+    def tick(
+        self,
+        time: float,
+        joint_angles: _ArrayLike,
+        joint_velocities: _ArrayLike,
+        foot_contact: _ArrayLike,
+        hip_position: _ArrayLike,
+        hip_velocity: _ArrayLike,
+    ) -> tuple[_Floats, bool]: ...
+    @property
+    def stance(self) -> Literal["left", "right"]: ...
+    @property
+    def touchdowns(self) -> int: ...
+    @property
+    def targets(self) -> _Floats: ...
+    @property
+    def params(self) -> dict[str, float]: ...
 
 @final
 class BipedSim:
@@ -231,6 +263,7 @@ class Walker:
     @property
     def time(self) -> float: ...
     def state(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
+    def start_state(self, seed: int = 0) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
     def reset(self, seed: int = 0) -> SectionResult: ...
     def run_option(self, u: ArrayLike, *, trace: bool = False) -> SectionResult: ...
 

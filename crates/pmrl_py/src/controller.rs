@@ -70,6 +70,7 @@ fn fixed<const N: usize>(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> 
         })
 }
 
+/// The two foot-contact switches `[left, right]` from a sequence of booleans.
 fn contacts(obj: &Bound<'_, PyAny>) -> PyResult<[bool; 2]> {
     obj.extract::<[bool; 2]>().map_err(|_| {
         invalid(
@@ -81,8 +82,27 @@ fn contacts(obj: &Bound<'_, PyAny>) -> PyResult<[bool; 2]> {
     })
 }
 
-fn to_numpy<'py>(py: Python<'py>, values: [f64; 4]) -> Bound<'py, PyArray1<f64>> {
+/// Four joint values as a numpy array, shape (4,).
+pub(crate) fn to_numpy<'py>(py: Python<'py>, values: [f64; 4]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, &values)
+}
+
+/// A [`SensorReading`] from the per-tick arguments of a controller's `tick`: `time` s and
+/// `[joint_angles, joint_velocities, hip_position, hip_velocity]` (4, 4, 2 and 2 values).
+pub(crate) fn sensor_reading(
+    py: Python<'_>,
+    time: f64,
+    [angles, velocities, hip_position, hip_velocity]: [&Bound<'_, PyAny>; 4],
+    foot_contact: &Bound<'_, PyAny>,
+) -> PyResult<SensorReading> {
+    Ok(SensorReading {
+        time_s: time,
+        joint_angles_rad: fixed::<4>(py, angles, "joint_angles")?,
+        joint_velocities_rad_s: fixed::<4>(py, velocities, "joint_velocities")?,
+        foot_contact: contacts(foot_contact)?,
+        hip_position_m: fixed::<2>(py, hip_position, "hip_position")?,
+        hip_velocity_m_s: fixed::<2>(py, hip_velocity, "hip_velocity")?,
+    })
 }
 
 #[pymethods]
@@ -147,14 +167,12 @@ impl WalkingController {
         hip_velocity: &Bound<'py, PyAny>,
         dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let reading = SensorReading {
-            time_s: time,
-            joint_angles_rad: fixed::<4>(py, joint_angles, "joint_angles")?,
-            joint_velocities_rad_s: fixed::<4>(py, joint_velocities, "joint_velocities")?,
-            foot_contact: contacts(foot_contact)?,
-            hip_position_m: fixed::<2>(py, hip_position, "hip_position")?,
-            hip_velocity_m_s: fixed::<2>(py, hip_velocity, "hip_velocity")?,
-        };
+        let reading = sensor_reading(
+            py,
+            time,
+            [joint_angles, joint_velocities, hip_position, hip_velocity],
+            foot_contact,
+        )?;
         let torques = self.inner.tick(&reading, dt).map_err(sim_error)?;
         Ok(to_numpy(py, torques))
     }
@@ -207,6 +225,12 @@ impl WalkingController {
     #[getter]
     fn omega(&self) -> f64 {
         self.inner.params().oscillator.frequency_rad_s
+    }
+
+    /// φ_reset, rad: the phase set at a left touchdown (π + φ_reset at a right one).
+    #[getter]
+    fn reset_phase(&self) -> f64 {
+        self.inner.params().oscillator.reset_phase_rad
     }
 
     /// The stance leg, "left" or "right".

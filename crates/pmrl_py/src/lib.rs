@@ -10,6 +10,7 @@ mod minjerk;
 mod pattern;
 mod plant;
 mod rfwr;
+mod state_machine;
 mod walker;
 
 use pyo3::prelude::*;
@@ -23,6 +24,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     controller::register(m)?;
     plant::register(m)?;
     rfwr::register(m)?;
+    state_machine::register(m)?;
     walker::register(m)?;
     Ok(())
 }

@@ -152,6 +152,20 @@ impl Walker {
         (PyArray1::from_slice(py, &q), PyArray1::from_slice(py, &qd))
     }
 
+    /// `(q, qd)` a trial reset with `seed` starts from (as `state()`): the pattern's posture
+    /// at `initial_phase_rad`, or with `state_machine_steps` > 0 the pushed standing state the
+    /// state machine walks from. The posture a robot must be placed at to run the same trial
+    /// (`pmrl sim-robot --start`). Leaves the plant there; `reset` is needed before options.
+    #[pyo3(signature = (seed=0))]
+    fn start_state<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: u64,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        let (q, qd) = self.inner.start_state(seed).map_err(sim_error)?;
+        Ok((PyArray1::from_slice(py, &q), PyArray1::from_slice(py, &qd)))
+    }
+
     /// Starts a trial: initial state (noise from `seed`) and the initial step up to the first
     /// Poincaré section; returns its `SectionResult`.
     #[pyo3(signature = (seed=0))]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from typing import Any
 
 
 def add_sim_robot_parser(commands: argparse._SubParsersAction) -> None:
@@ -22,6 +23,11 @@ def add_sim_robot_parser(commands: argparse._SubParsersAction) -> None:
                         help="the robot's own torque clip [N·m]")
     parser.add_argument("--hanging", action="store_true",
                         help="pin the hip in the air (a robot on a stand): it never falls")
+    parser.add_argument("--start", metavar="PRESET",
+                        help="the biped and start posture of this preset's simulated walker "
+                             "(e.g. robot): what pmrl robot-train with it expects")
+    parser.add_argument("--start-config", metavar="FILE",
+                        help="TOML file overriding the --start preset (its walker table counts)")
     parser.add_argument("--exit-after-s", type=float, default=math.inf,
                         help="stop serving after this much wall clock [s] (default: never)")
     faults = parser.add_argument_group("fault injection")
@@ -46,8 +52,9 @@ def add_sim_robot_parser(commands: argparse._SubParsersAction) -> None:
 
 def run_sim_robot_command(args: argparse.Namespace) -> None:
     """Runs ``pmrl sim-robot`` with parsed ``args``; bad values exit with a message."""
+    from pmrl.config import load_config
     from pmrl.hardware.faults import FaultConfig
-    from pmrl.hardware.sim_robot import SimRobotConfig, run_sim_robot
+    from pmrl.hardware.sim_robot import SimRobotConfig, run_sim_robot, walker_start
 
     try:
         faults = FaultConfig(
@@ -56,9 +63,15 @@ def run_sim_robot_command(args: argparse.Namespace) -> None:
             sensor_noise=args.sensor_noise, drop_link_after_s=args.drop_link_after_s,
             die_after_s=args.die_after_s, seed=args.fault_seed,
         )
+        start: dict[str, Any] = {}
+        if args.start is not None:
+            walker = load_config(args.start, args.start_config).walker
+            start["plant_params"], start["initial_state"] = walker_start(walker)
+        elif args.start_config is not None:
+            raise ValueError("--start-config needs --start PRESET")
         config = SimRobotConfig(
             lockstep=args.lockstep, watchdog_s=args.watchdog_ms / 1e3,
-            torque_limit_n_m=args.torque_limit, hanging=args.hanging, faults=faults,
+            torque_limit_n_m=args.torque_limit, hanging=args.hanging, faults=faults, **start,
         )
         run_sim_robot(args.listen, config, max_wall_s=args.exit_after_s)
     except (ValueError, OSError) as error:

@@ -12,11 +12,11 @@ trial's checkpoint: the trial's log is renamed ``.aborted`` and nothing of it re
 learner. :func:`robot_train` then reconnects and resumes the run from its last checkpoint
 (``train(resume=run_dir)``), at most ``retries`` times in a row.
 
-Deviation from the simulated walker: the hardware walker cannot run the ``state_machine_steps``
-initial steps of the state-machine controller (§IV) — there is no per-tick binding of the state
-machine. On a robot the trial starts directly with the pattern at ``initial_phase_rad``, on the
-left foot, from the posture the robot was reset to. ``state_machine_steps`` stays in the saved
-configuration (it still names the pattern's origin) but is not executed.
+With ``state_machine_steps`` > 0 (the ``robot`` preset: 6) each trial starts with the
+state-machine controller walking from the robot's standing posture, and the pattern takes over
+at its last touchdown, as in the simulated walker. The simulated robot is placed at the simulated
+walker's start (``pmrl sim-robot --start robot``), so that in lock-step the run equals, bit for
+bit, the same configuration trained by :func:`pmrl.train` in simulation.
 """
 
 from __future__ import annotations
@@ -101,6 +101,8 @@ def trial_settings(table: dict[str, Any]) -> TrialSettings:
         action=table["action"],
         thigh_length_m=table["plant.thigh_length_m"],
         shin_length_m=(shin, shin + table["plant.boom_right_shin_extra_length_m"]),
+        state_machine_steps=int(table["state_machine_steps"]),
+        state_machine=_prefixed(table, "state_machine."),
     )
 
 
@@ -111,11 +113,9 @@ def walking_controller(table: dict[str, Any]) -> WalkingController:
     if table["pattern"] == "human":
         pattern = NominalPattern.human(table["human_scale"], tolerance=tolerance)
     else:
-        prefix = ("plant.", "state_machine.")
-        params, machine = ({k[len(p):]: v for k, v in table.items() if k.startswith(p)}
-                           for p in prefix)
         phases, hip, knee, _ = record_state_machine_gait(
-            params, machine, initial_hip_velocity=table["initial_hip_velocity_m_s"],
+            _prefixed(table, "plant."), _prefixed(table, "state_machine."),
+            initial_hip_velocity=table["initial_hip_velocity_m_s"],
             fall_height=table["fall_height_m"],
         )
         pattern = NominalPattern.from_samples(phases, hip, knee, tolerance=tolerance)
@@ -131,6 +131,11 @@ def walking_controller(table: dict[str, Any]) -> WalkingController:
         initial_phase=table["initial_phase_rad"],
         min_swing=table["min_swing_s"],
     )
+
+
+def _prefixed(table: dict[str, Any], prefix: str) -> dict[str, float]:
+    """The entries of ``table`` under ``prefix``, without it."""
+    return {k[len(prefix):]: v for k, v in table.items() if k.startswith(prefix)}
 
 
 def robot_train(

@@ -22,11 +22,12 @@ import math
 import os
 import sys
 import time
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from pmrl._core import BipedSim
+from pmrl._core import BipedSim, Walker
 from pmrl.hardware.faults import FaultConfig, FaultyLink
 from pmrl.hardware.protocol import (
     NO_COMMAND,
@@ -78,6 +79,17 @@ class SimRobotConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} = {value!r}: expected a finite value > 0")
+
+
+def walker_start(
+    walker: Mapping[str, Any], seed: int = 0
+) -> tuple[dict[str, float], tuple[tuple[float, ...], tuple[float, ...]]]:
+    """``(plant_params, initial_state)`` for a :class:`SimRobotConfig` that starts like the
+    simulated walker configured by the table ``walker`` (``pmrl.Walker(config=...)`` keys): the
+    same biped, held at the state ``Walker.reset(seed)`` starts from."""
+    sim = Walker(config=dict(walker))
+    q, qd = sim.start_state(seed)
+    return dict(sim.params), (tuple(q.tolist()), tuple(qd.tolist()))
 
 
 class SimRobot:

@@ -9,6 +9,12 @@ the lock-step simulated robot both produce the same results. The learner's state
 ``x = (d, ḋ)`` comes from the boom's hip encoders and the forward kinematics of the stance leg
 (:func:`stance_state`).
 
+With ``state_machine_steps`` > 0 (the paper's §IV robot protocol) a
+:class:`pmrl.StateMachineController` walks the first steps from the robot's standing posture,
+exactly as in the simulated walker: it ticks on each frame (its clock is the robot tick count ×
+1 ms, as the plant's), and at its ``state_machine_steps``-th touchdown the walking controller takes
+over, reset to φ_reset of the new stance leg, and ticks on that same frame.
+
 Real time can skip robot ticks (a lost frame): the phase then advances by the robot's elapsed
 time, ``ticks`` counts robot ticks (from its timestamps), and a skipped tick repeats the step
 reward of the frame that follows it, so the discount stays γ per 1 ms tick.
@@ -18,12 +24,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from pmrl._core import StateMachineController
 from pmrl.hardware.protocol import SensorFrame
 from pmrl.hardware.robot import CONTROL_PERIOD_S, NetworkRobot
 from pmrl.hardware.safety import FALL_HEIGHT_M, LOG
@@ -123,6 +130,11 @@ class TrialSettings:
     thigh_length_m: float = 0.2
     shin_length_m: tuple[float, float] = (0.2, 0.2)
     """(left, right) knee-to-foot-centre lengths, m (a boom asymmetry makes them differ)."""
+    state_machine_steps: int = 0
+    """Touchdowns walked by the state machine before the pattern takes over (§IV: 6)."""
+    state_machine: Mapping[str, float] = dataclasses.field(default_factory=dict)
+    """Overrides of :meth:`pmrl.StateMachineController.default_params` (the walker's
+    ``state_machine.*`` keys without the prefix)."""
 
     def __post_init__(self) -> None:
         if self.reward not in REWARDS:
@@ -131,6 +143,11 @@ class TrialSettings:
             raise ValueError(f"action = {self.action!r}: expected one of {list(ACTIONS)}")
         if not 0.0 < self.discount_per_step <= 1.0:
             raise ValueError(f"discount_per_step = {self.discount_per_step!r}: expected (0, 1]")
+        if self.state_machine_steps < 0:
+            raise ValueError(
+                f"state_machine_steps = {self.state_machine_steps!r}: expected a count >= 0"
+            )
+        StateMachineController(dict(self.state_machine))  # checks every key and value
         if not (self.time_limit_s > 0 and self.step_limit >= 0):
             raise ValueError(
                 f"time_limit_s = {self.time_limit_s!r}, step_limit = {self.step_limit!r}: "
@@ -227,8 +244,55 @@ class HardwareWalker:
         self._touchdowns = 0
         frame = self.robot.read()
         self._previous_us = frame.timestamp_us
-        self._tick_controller(frame, 0.0)
-        return self._run(_Return(self.settings.discount_per_step), 0.0)
+        ret = _Return(self.settings.discount_per_step)
+        if self.settings.state_machine_steps == 0:
+            self._tick_controller(frame, 0.0)
+        else:
+            over = self._run_state_machine(frame, ret)
+            if over is not None:
+                return over
+        return self._run(ret, 0.0)
+
+    def _run_state_machine(self, frame: SensorFrame, ret: _Return) -> SectionResult | None:
+        """The state machine's first steps, in the order of the simulated walker: tick on the
+        frame; at the last of its touchdowns hand over to the walking controller (reset to
+        φ_reset of the new stance leg, ticked on the same frame) and return None; otherwise
+        send, read the next frame, pay its reward and stop at a fall or the time limit (the
+        result)."""
+        settings = self.settings
+        machine = StateMachineController(dict(settings.state_machine), stance="left",
+                                         time=self._ticks * CONTROL_PERIOD_S)
+        try:
+            while True:
+                torques, touchdown = machine.tick(
+                    self._ticks * CONTROL_PERIOD_S, frame.joint_angles,
+                    frame.joint_velocities, frame.foot_contact, frame.hip_position,
+                    frame.hip_velocity,
+                )
+                if touchdown:
+                    self._touchdowns += 1
+                    if self._touchdowns == settings.state_machine_steps:
+                        offset = math.pi if machine.stance == "right" else 0.0
+                        self.controller.reset(self.controller.reset_phase + offset,
+                                              machine.stance)
+                        self._tick_controller(frame, 0.0)
+                        return None
+                self._send(frame, torques)
+                frame = self.robot.read()
+                reward = self._advance(frame, ret)
+                if frame.hip_position[1] < settings.fall_height_m:
+                    ret.push(reward + settings.fall_penalty)
+                    LOG.warning("fall during the state machine's steps: hip at %.3f m",
+                                frame.hip_position[1])
+                    return self._finish(frame, ret, 0, None, fell=True, timed_out=False)
+                self._previous_us = frame.timestamp_us
+                ret.push(reward)
+                if self._ticks >= self._time_ticks:
+                    return self._finish(frame, ret, 0, None, fell=False, timed_out=True)
+        except BaseException as error:
+            self.robot.send_safe(f"trial aborted by {type(error).__name__}: {error}")
+            self._abort_log(error)
+            raise
 
     def run_option(self, u: Sequence[float], *, trace: bool = False) -> SectionResult:
         """Applies ``u`` (rad: (θ_hip, θ_knee) or (θ_knee,)) at the current section and runs to
@@ -257,9 +321,22 @@ class HardwareWalker:
             frame.timestamp_us / 1e6, frame.joint_angles, frame.joint_velocities,
             frame.foot_contact, frame.hip_position, frame.hip_velocity, dt,
         )
+        self._send(frame, torques)
+
+    def _send(self, frame: SensorFrame, torques: Sequence[float]) -> None:
         sent = self.robot.send(torques)
         if self.on_tick is not None:
             self.on_tick(frame, sent)
+
+    def _advance(self, frame: SensorFrame, ret: _Return) -> float:
+        """Counts the robot ticks up to ``frame`` and returns its step reward, pushed once
+        into ``ret`` for each tick skipped before it."""
+        elapsed = max(1, round((frame.timestamp_us - self._previous_us) / 1000))
+        self._ticks += elapsed
+        reward = self.settings.step_reward(frame.applied_torques, frame.hip_velocity[0])
+        for _ in range(elapsed - 1):
+            ret.push(reward)
+        return reward
 
     def _run(self, ret: _Return, section_reward: float) -> SectionResult:
         settings = self.settings
@@ -267,11 +344,7 @@ class HardwareWalker:
         try:
             while True:
                 frame = self.robot.read()
-                elapsed = max(1, round((frame.timestamp_us - self._previous_us) / 1000))
-                self._ticks += elapsed
-                reward = settings.step_reward(frame.applied_torques, frame.hip_velocity[0])
-                for _ in range(elapsed - 1):
-                    ret.push(reward)
+                reward = self._advance(frame, ret)
                 if frame.hip_position[1] < settings.fall_height_m:
                     ret.push(reward + settings.fall_penalty)
                     LOG.warning("fall: hip at %.3f m", frame.hip_position[1])

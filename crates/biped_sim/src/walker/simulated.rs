@@ -129,33 +129,47 @@ impl Walker {
         self.config.action.len()
     }
 
-    /// Starts a trial: the initial state (with noise drawn from `seed`), then the initial step
-    /// (see [`super::initial_step`]) up to the first section, whose state it returns. The
-    /// result's rewards are those of the initial step (no action was taken). Identical seeds give
-    /// bit-identical trials.
+    /// Places the plant at the initial state of a trial reset with `seed` and returns it,
+    /// `(q, q̇)` (see [`super::initial_step`]): the pattern's posture at `initial_phase_rad`, or
+    /// with `state_machine_steps > 0` the pushed standing state the state machine starts from.
+    /// This is where [`Walker::reset`] starts, and what a robot (or the simulated robot of the
+    /// hardware driver) must be placed at to run the same trial. The walking controller is
+    /// reset to `initial_phase_rad` on the left foot; the walker needs a `reset` before options.
+    ///
+    /// # Errors
+    /// Plant errors; an initial posture that puts the swing foot below the ground.
+    pub fn start_state(&mut self, seed: u64) -> Result<(Coordinates, Coordinates)> {
+        self.status = Status::NotReset;
+        self.ticks = 0;
+        self.touchdowns = 0;
+        self.section = None;
+        self.plant.reset()?;
+        self.controller
+            .reset_to(self.config.initial_phase_rad, Leg::Left)?;
+        let noise = InitialNoise::draw(&self.config, seed);
+        if self.config.state_machine_steps == 0 {
+            pattern_start_state(&mut self.plant, &self.controller, &self.config, &noise)
+        } else {
+            standing_start_state(&mut self.plant, &self.config, &noise)
+        }
+    }
+
+    /// Starts a trial: the initial state (with noise drawn from `seed`, see
+    /// [`Walker::start_state`]), then the initial step (see [`super::initial_step`]) up to the
+    /// first section, whose state it returns. The result's rewards are those of the initial step
+    /// (no action was taken). Identical seeds give bit-identical trials, whatever ran before.
     ///
     /// # Errors
     /// Plant or controller errors (a diverged simulation, an initial posture below the ground).
     /// If the state machine falls during its steps, the result has `fell` and the trial is over.
     pub fn reset(&mut self, seed: u64) -> Result<SectionResult> {
+        self.start_state(seed)?;
         self.status = Status::Over("reset failed".to_owned());
-        self.ticks = 0;
-        self.touchdowns = 0;
-        self.section = None;
-        self.plant.reset()?;
-        let noise = InitialNoise::draw(&self.config, seed);
         let mut ret = OptionReturn::new(self.config.discount_per_step);
         if self.config.state_machine_steps == 0 {
-            self.controller
-                .reset_to(self.config.initial_phase_rad, Leg::Left)?;
-            // Leaves the plant at the initial state.
-            pattern_start_state(&mut self.plant, &self.controller, &self.config, &noise)?;
             self.pending_torques = self.controller.tick(&self.plant.sense(), 0.0)?;
-        } else {
-            standing_start_state(&mut self.plant, &self.config, &noise)?;
-            if let Some(result) = self.run_state_machine(&mut ret)? {
-                return Ok(result);
-            }
+        } else if let Some(result) = self.run_state_machine(&mut ret)? {
+            return Ok(result);
         }
         self.run(ret, false, 0.0)
     }
