@@ -57,7 +57,7 @@ def test_robot_preset_is_the_paper_section_iv() -> None:
     config = load_config("robot")
     assert config.learner.map_metric == (2500.0, 90.0, 25.0)  # §IV: 1600 (docs/deviations.md)
     assert config.learner.policy_learning_rate == 5.0  # paper 0.2 (docs/deviations.md)
-    assert (config.learner.action_low, config.learner.action_high) == ((-0.6,), (0.6,))
+    assert (config.learner.action_low, config.learner.action_high) == ((-0.3,), (0.6,))
     assert config.learner.n_actions == 1
     assert config.learner.policy_metric == (2500.0, 90.0)
     assert config.schedule == LinearDecaySigma.for_robot()

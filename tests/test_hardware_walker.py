@@ -1,6 +1,7 @@
 """The hardware walker honours the walker seam: against the lock-step simulated robot its
 SectionResults equal, bit for bit, those of a reference loop written here on pmrl.BipedSim in
-the simulated walker's order; its stance-leg kinematics equal the plant's."""
+the simulated walker's order, and with the robot preset's state-machine start those of the
+simulated walker itself (the Rust loop); its stance-leg kinematics equal the plant's."""
 
 from __future__ import annotations
 
@@ -9,6 +10,11 @@ import pytest
 from tests_support import LOCKSTEP, lockstep_robot, sample_sensor_frame, sim_robot
 
 import pmrl
+from pmrl.hardware.robot_train import (
+    resolve_walker_table,
+    trial_settings,
+    walking_controller,
+)
 from pmrl.hardware.walker import HardwareWalker, TrialSettings, stance_state
 
 GAMMA = 0.9995
@@ -77,6 +83,45 @@ def test_hardware_walker_equals_the_reference_loop_bit_for_bit():
     assert results[-1].fell and results[-1].section is None and results[-1].reward < -0.9
 
 
+def result_fields(r):
+    return (tuple(r.x), r.section, r.discounted_reward, r.discount, r.reward, r.ticks, r.fell,
+            r.timed_out, r.time, r.steps, tuple(r.hip_position))
+
+
+def test_state_machine_start_over_the_driver_equals_the_simulated_walker_bit_for_bit():
+    table = resolve_walker_table(pmrl.load_config("robot").walker)
+    assert table["state_machine_steps"] == 6
+    direct = pmrl.Walker(config=table)
+    actions = [0.05, -0.05, 0.1, 0.0, 0.2, 0.1, 0.0, 0.0] * 4
+    expected = [direct.reset(0)]
+    while not expected[-1].done:
+        expected.append(direct.run_option([actions[len(expected) - 1]]))
+    assert expected[0].steps == 6 and expected[-1].fell, "six machine steps, then a fall"
+    with sim_robot(*LOCKSTEP, "--start", "robot") as (url, _), lockstep_robot(url) as robot:
+        walker = HardwareWalker(robot, walking_controller(table), trial_settings(table),
+                                start_phase=table["initial_phase_rad"])
+        got = [walker.reset(0)]
+        for u in actions[: len(expected) - 1]:
+            got.append(walker.run_option([u]))
+    assert [result_fields(r) for r in got] == [result_fields(r) for r in expected]
+
+
+def test_a_fall_during_the_state_machine_steps_ends_the_trial_as_in_simulation(tmp_path):
+    # Initial noise of 0.2 rad: from reset seed 2 the state machine falls within its steps.
+    toml = tmp_path / "noisy.toml"
+    toml.write_text("[walker]\ninitial_angle_noise_rad = 0.2\n")
+    table = resolve_walker_table(pmrl.load_config("robot", toml).walker)
+    expected = pmrl.Walker(config=table).reset(2)
+    assert expected.fell and expected.steps < 6
+    start = ("--start", "robot", "--start-config", str(toml), "--start-seed", "2")
+    with sim_robot(*LOCKSTEP, *start) as (url, _), lockstep_robot(url) as robot:
+        walker = HardwareWalker(robot, walking_controller(table), trial_settings(table),
+                                start_phase=table["initial_phase_rad"])
+        got = walker.reset(2)
+        assert walker.done and not robot.armed
+    assert result_fields(got) == result_fields(expected)
+
+
 def test_run_option_validates_u_and_needs_a_trial():
     with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
         walker = HardwareWalker(robot, pmrl.WalkingController(), TrialSettings(action="knee"))
@@ -109,6 +154,7 @@ def test_stance_kinematics_equal_the_plants():
 
 def test_settings_are_validated():
     for bad in ({"reward": "speed"}, {"action": "hip"}, {"discount_per_step": 0.0},
-                {"time_limit_s": 0.0}):
+                {"time_limit_s": 0.0}, {"state_machine_steps": -1},
+                {"state_machine": {"nope": 1.0}}):
         with pytest.raises(ValueError, match=next(iter(bad))):
             TrialSettings(**bad)

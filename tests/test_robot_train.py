@@ -1,11 +1,13 @@
 """`pmrl robot-train` against the lock-step simulated robot over real loopback: a run directory
-with trials.csv, checkpoint and one raw log per trial; a robot that dies mid-trial leaves that
-trial's log aborted and nothing of it in the learner, and the run resumed against a fresh robot
-equals, bit for bit, the same run never interrupted."""
+with trials.csv, checkpoint and one raw log per trial; the run equals, bit for bit, the same
+configuration trained by `pmrl.train` in simulation (the driver adds nothing but transport); a
+robot that dies mid-trial leaves that trial's log aborted and nothing of it in the learner, and
+the run resumed against a fresh robot equals the same run never interrupted."""
 
 from __future__ import annotations
 
 import csv
+import pickle
 
 import pytest
 from tests_support import LOCKSTEP, sim_robot
@@ -14,12 +16,14 @@ from pmrl import _checkpoint
 from pmrl.config import load_config
 from pmrl.hardware.robot_train import LINK_ERRORS, TRIAL_LOG_DIR, robot_train
 from pmrl.hardware.trial_log import read_log
-from pmrl.trainer import TRIALS_NAME, WALL_CLOCK_COLUMNS
+from pmrl.trainer import TRIALS_NAME, WALL_CLOCK_COLUMNS, train
 
 TRIALS = 3
-# Short trials: 1.5 s of robot time at most (the pattern from standing falls within it or not).
+# Short trials: the state machine's six steps (2.3 s), then at most 1.7 s of the pattern.
 CONFIG = load_config("robot", {"trial": {"n_trials": TRIALS, "seed": 4},
-                               "walker": {"time_limit_s": 1.5}})
+                               "walker": {"time_limit_s": 4.0}})
+ROBOT = (*LOCKSTEP, "--start", "robot")
+"""The lock-step simulated robot, placed where the robot preset's simulated walker starts."""
 STALE_S = 2.0
 
 
@@ -32,7 +36,7 @@ def reproducible(result):
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory):
     out = tmp_path_factory.mktemp("runs")
-    with sim_robot(*LOCKSTEP) as (url, _):
+    with sim_robot(*ROBOT) as (url, _):
         return robot_train(url, CONFIG, out_dir=out, run_name="whole", auto_reset=True,
                            stale_after_s=STALE_S)
 
@@ -51,11 +55,19 @@ def test_auto_reset_run_writes_trials_checkpoint_and_trial_logs(uninterrupted):
         assert directions.count(b"R") >= record.sim_ticks > 0
         assert b"H" in directions and b"A" not in directions
     assert all(r.fell or r.steps > 0 for r in uninterrupted.records)
-    assert uninterrupted.config.walker["time_limit_s"] == 1.5
+    assert uninterrupted.config.walker["time_limit_s"] == 4.0
+    assert all(r.steps >= 6 for r in uninterrupted.records), "the state machine's six steps"
+
+
+def test_the_run_over_the_driver_equals_the_run_in_simulation(tmp_path, uninterrupted):
+    direct = train(CONFIG, out_dir=tmp_path, run_name="direct")
+    assert reproducible(uninterrupted) == reproducible(direct)
+    assert uninterrupted.final_walk_s == direct.final_walk_s
+    assert pickle.dumps(uninterrupted.learner) == pickle.dumps(direct.learner)
 
 
 def test_robot_dying_mid_trial_aborts_it_and_the_run_resumes(tmp_path, uninterrupted):
-    with sim_robot(*LOCKSTEP, "--die-after-s", "0.3") as (url, process):
+    with sim_robot(*ROBOT, "--die-after-s", "3.0") as (url, process):
         with pytest.raises(LINK_ERRORS):
             robot_train(url, CONFIG, out_dir=tmp_path, run_name="cut", auto_reset=True,
                         stale_after_s=STALE_S, retries=1, retry_wait_s=0.1)
@@ -67,7 +79,7 @@ def test_robot_dying_mid_trial_aborts_it_and_the_run_resumes(tmp_path, uninterru
     with open(run / TRIALS_NAME) as file:
         assert len(list(csv.DictReader(file))) == 0
 
-    with sim_robot(*LOCKSTEP) as (url, _):
+    with sim_robot(*ROBOT) as (url, _):
         resumed = robot_train(url, resume=run, auto_reset=True, stale_after_s=STALE_S)
     assert reproducible(resumed) == reproducible(uninterrupted)
     suffixes = sorted(p.suffix for p in (run / TRIAL_LOG_DIR).iterdir())
@@ -77,7 +89,7 @@ def test_robot_dying_mid_trial_aborts_it_and_the_run_resumes(tmp_path, uninterru
 def test_without_auto_reset_the_operator_is_prompted_before_each_trial(tmp_path):
     prompts = []
     config = load_config("robot", {"trial": {"n_trials": 1}, "walker": {"time_limit_s": 0.5}})
-    with sim_robot(*LOCKSTEP) as (url, _):
+    with sim_robot(*ROBOT) as (url, _):
         result = robot_train(url, config, out_dir=tmp_path, run_name="manual",
                              prompt=prompts.append, stale_after_s=STALE_S)
     assert len(result.records) == 1
@@ -87,6 +99,6 @@ def test_without_auto_reset_the_operator_is_prompted_before_each_trial(tmp_path)
 
 def test_resume_refuses_a_different_config(uninterrupted):
     other = load_config("robot", {"trial": {"n_trials": TRIALS + 1, "seed": 4},
-                                  "walker": {"time_limit_s": 1.5}})
+                                  "walker": {"time_limit_s": 4.0}})
     with pytest.raises(ValueError, match="differs"):
         robot_train("udp://127.0.0.1:9", other, resume=uninterrupted.run_dir)

@@ -39,3 +39,55 @@ def test_robot_preset_walks_six_state_machine_steps_then_the_pattern():
     assert result.ticks > 0
     if not result.done:
         assert result.reward == pytest.approx(0.1)  # survival reward per half cycle
+
+
+def pd_law(targets, angles, rates, stance):
+    """Eq. 11 with the paper's gains: k = 4 N·m/rad (9 for the stance knee), b = 0.1 N·m·s/rad."""
+    knee = 1 if stance == "left" else 3
+    gains = np.array([9.0 if j == knee else 4.0 for j in range(4)])
+    return gains * (targets - angles) - 0.1 * rates
+
+
+def test_per_tick_binding_is_the_pd_law_on_its_targets_and_walks_the_robot_start():
+    walker = pmrl.Walker(preset="robot")
+    q, qd = walker.start_state(0)
+    sim = pmrl.BipedSim(dict(walker.params))
+    sim.set_state(q, qd)
+    machine = pmrl.StateMachineController(stance="left")
+    stances = []
+    while machine.touchdowns < 6 and sim.time < 5.0:
+        q, qd = sim.state()
+        stance = machine.stance
+        torques, touchdown = machine.tick(sim.time, q[2:6], qd[2:6], sim.foot_contacts(),
+                                          q[0:2], qd[0:2])
+        assert touchdown == (machine.stance != stance)
+        np.testing.assert_allclose(torques, pd_law(machine.targets, q[2:6], qd[2:6],
+                                                   machine.stance), rtol=0, atol=1e-12)
+        if touchdown:
+            stances.append(machine.stance)
+        sim.step(torques)
+        assert sim.hip_height() > 0.38, "the state machine walks its six steps without a fall"
+    assert stances == ["right", "left"] * 3
+    # The simulated walker's reset runs the same six steps; its first section comes after them.
+    assert walker.reset(0).time > sim.time
+
+
+def test_per_tick_binding_rejects_bad_input_by_name_and_keeps_its_state():
+    with pytest.raises(ValueError, match="nope"):
+        pmrl.StateMachineController({"nope": 1.0})
+    with pytest.raises(ValueError, match="stance"):
+        pmrl.StateMachineController(stance="middle")
+    with pytest.raises(ValueError, match="time"):
+        pmrl.StateMachineController(time=float("nan"))
+    machine = pmrl.StateMachineController({"swing_hip_rad": 0.5}, stance="right")
+    assert machine.params["swing_hip_rad"] == 0.5
+    assert machine.params.keys() == pmrl.StateMachineController.default_params().keys()
+    before = (machine.stance, machine.touchdowns, machine.targets.tolist())
+    good = ([0.0] * 4, [0.0] * 4, [True, True], [0.0, 0.4], [0.0, 0.0])
+    with pytest.raises(ValueError, match="reading"):
+        machine.tick(0.01, [0.0, float("nan"), 0.0, 0.0], *good[1:])
+    with pytest.raises(ValueError, match="joint_velocities"):
+        machine.tick(0.01, good[0], [0.0] * 3, *good[2:])
+    with pytest.raises(ValueError, match="foot_contact"):
+        machine.tick(0.01, *good[:2], "yes", *good[3:])
+    assert (machine.stance, machine.touchdowns, machine.targets.tolist()) == before

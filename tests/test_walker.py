@@ -161,3 +161,29 @@ def test_a_fall_ends_the_trial():
     assert last.reward < -0.9  # the −1 fall penalty
     with pytest.raises(RuntimeError, match="fell"):
         walker.run_option([0.0, 0.0])
+
+
+def test_start_state_is_where_reset_starts_whatever_ran_before():
+    sim = pmrl.Walker(preset="sim")
+    q, qd = sim.start_state(0)
+    controller = pmrl.WalkingController(period=0.9, reset_phase=0.7)
+    desired = controller.desired(sim.config["initial_phase_rad"])
+    np.testing.assert_allclose(q[2:6], desired, rtol=0, atol=1e-12)  # the pattern's posture
+    assert qd[0] == sim.config["initial_hip_velocity_m_s"]
+    np.testing.assert_array_equal(sim.state()[0], q)
+
+    robot = pmrl.Walker(preset="robot")
+    q, qd = robot.start_state(0)
+    assert np.all(qd[1:] == 0) and qd[0] == robot.config["initial_hip_velocity_m_s"]
+    assert q[2] > 0 > q[4], "standing with the left foot ahead"
+    plant = pmrl.BipedSim(dict(robot.params))
+    plant.set_state(q, qd)
+    assert min(plant.foot_heights()) == pytest.approx(0.0, abs=1e-12)
+
+    fresh = pmrl.Walker(preset="robot").reset(0)
+    robot.reset(0)
+    while not robot.run_option([0.3]).done:  # a different trial first
+        pass
+    again = robot.reset(0)
+    assert (again.x.tolist(), again.ticks, again.time, again.steps) == (
+        fresh.x.tolist(), fresh.ticks, fresh.time, fresh.steps)

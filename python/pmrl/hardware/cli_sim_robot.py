@@ -28,6 +28,8 @@ def add_sim_robot_parser(commands: argparse._SubParsersAction) -> None:
                              "(e.g. robot): what pmrl robot-train with it expects")
     parser.add_argument("--start-config", metavar="FILE",
                         help="TOML file overriding the --start preset (its walker table counts)")
+    parser.add_argument("--start-seed", type=int, default=0,
+                        help="the start of the --start walker's reset(seed) (its initial noise)")
     parser.add_argument("--exit-after-s", type=float, default=math.inf,
                         help="stop serving after this much wall clock [s] (default: never)")
     faults = parser.add_argument_group("fault injection")
@@ -66,7 +68,7 @@ def run_sim_robot_command(args: argparse.Namespace) -> None:
         start: dict[str, Any] = {}
         if args.start is not None:
             walker = load_config(args.start, args.start_config).walker
-            start["plant_params"], start["initial_state"] = walker_start(walker)
+            start["plant_params"], start["initial_state"] = walker_start(walker, args.start_seed)
         elif args.start_config is not None:
             raise ValueError("--start-config needs --start PRESET")
         config = SimRobotConfig(

@@ -46,8 +46,9 @@ class SectionResult:
     walker: ``x`` = (d m, ḋ m/s) at the end, shape (2,); ``section`` 0 (φ = π/2), 1 (φ = 3π/2)
     or None (a fall or a limit first); ``discounted_reward`` Σ γ^(k−t−1) r(k); ``discount``
     γ^(ticks); ``reward`` Σ r(k); ``ticks`` robot ticks in the option; ``fell``;
-    ``timed_out``; ``time`` robot time since reset, s; ``steps`` touchdowns since reset;
-    ``hip_position`` (x, y) at the end, m; ``trace`` always None (see :class:`TrialLog`)."""
+    ``timed_out``; ``time`` robot time since the trial started (robot ticks × 1 ms, as the
+    plant counts it), s; ``steps`` touchdowns since reset; ``hip_position`` (x, y) at the end,
+    m; ``trace`` always None (see :class:`TrialLog`)."""
 
     x: NDArray[np.float64]
     section: int | None
@@ -147,7 +148,10 @@ class TrialSettings:
             raise ValueError(
                 f"state_machine_steps = {self.state_machine_steps!r}: expected a count >= 0"
             )
-        StateMachineController(dict(self.state_machine))  # checks every key and value
+        try:
+            StateMachineController(dict(self.state_machine))
+        except ValueError as error:
+            raise ValueError(f"state_machine = {dict(self.state_machine)!r}: {error}") from None
         if not (self.time_limit_s > 0 and self.step_limit >= 0):
             raise ValueError(
                 f"time_limit_s = {self.time_limit_s!r}, step_limit = {self.step_limit!r}: "
@@ -390,7 +394,7 @@ class HardwareWalker:
         return SectionResult(
             x=state, section=section, discounted_reward=ret.discounted, discount=ret.discount,
             reward=ret.undiscounted, ticks=self._ticks - start, fell=fell, timed_out=timed_out,
-            time=frame.timestamp_us / 1e6, steps=self._touchdowns,
+            time=self._ticks * CONTROL_PERIOD_S, steps=self._touchdowns,
             hip_position=frame.hip_position,
         )
 
