@@ -10,12 +10,14 @@ import pytest
 from tests_support import LOCKSTEP, lockstep_robot, sample_sensor_frame, sim_robot
 
 import pmrl
+from pmrl.hardware import NetworkRobot, SensorWatchdog
 from pmrl.hardware.robot_train import (
     resolve_walker_table,
     trial_settings,
     walking_controller,
 )
 from pmrl.hardware.walker import HardwareWalker, TrialSettings, stance_state
+from pmrl.trainer import run_trial
 
 GAMMA = 0.9995
 
@@ -158,3 +160,25 @@ def test_settings_are_validated():
                 {"state_machine": {"nope": 1.0}}):
         with pytest.raises(ValueError, match=next(iter(bad))):
             TrialSettings(**bad)
+
+
+def test_a_learned_policy_walks_over_a_lossy_jittery_real_time_link(tmp_path):
+    """The issue's 5 % loss each way and 2 ms jitter, in real time (1 kHz wall clock). The
+    watchdogs are opened to 200 ms (robot) and 200 ms stale / gap (host): what is tested is the
+    link's faults, not the scheduling pauses of a busy test machine (the watchdogs have their own
+    tests)."""
+    config = pmrl.load_config("robot", {"trial": {"seed": 0}})
+    learned = pmrl.train(config, out_dir=tmp_path, run_name="learn", progress=False)
+    assert learned.evaluations[-1].steps == 30, "in simulation the greedy policy walks 30 steps"
+    table = resolve_walker_table(config.walker)
+    faults = ("--loss", "0.05", "--jitter-ms", "2", "--fault-seed", "1", "--watchdog-ms", "200")
+    with sim_robot("--start", "robot", *faults) as (url, _):
+        watchdog = SensorWatchdog(stale_after_s=0.2, max_gap_s=0.2)
+        with NetworkRobot(url, watchdog=watchdog) as robot:
+            walker = HardwareWalker(robot, walking_controller(table), trial_settings(table),
+                                    start_phase=table["initial_phase_rad"])
+            outcome = run_trial(walker, learned.learner, seed=0)
+    assert outcome.steps == 30 and not outcome.fell and outcome.success
+    # The faults happened: frames came out of order, and robot ticks went unseen.
+    assert watchdog.out_of_order > 0 and watchdog.missing_frames_s > 0
+    assert outcome.sim_ticks < outcome.duration_s * 1000

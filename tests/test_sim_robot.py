@@ -207,3 +207,27 @@ def test_stray_datagrams_do_not_take_the_sensor_stream():
                 robot.read(timeout_s=0.5)
                 robot.send([0.0, 0.0, 0.0, 0.0])
             assert stray.recv(0.05) is None
+
+
+def test_start_places_the_robot_where_the_presets_walker_starts():
+    walker = pmrl.Walker(config=pmrl.load_config("robot").walker)
+    q, qd = walker.start_state(0)
+    with sim_robot(*LOCKSTEP, "--start", "robot") as (url, _), lockstep_robot(url) as robot:
+        robot.arm()
+        first = robot.read()
+        assert first.joint_angles == tuple(q[2:6]) and first.hip_position == tuple(q[0:2])
+        assert first.joint_velocities == tuple(qd[2:6]) and first.hip_velocity == tuple(qd[0:2])
+        assert first.hip_velocity[0] == 0.35, "held standing, pushed as the walker is"
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (("--start", "nope"), "nope"),
+    (("--start-config", "x.toml"), "--start-config needs --start"),
+])
+def test_the_cli_rejects_a_bad_start(args, message):
+    result = subprocess.run(
+        [sys.executable, "-m", "pmrl", "sim-robot", "--listen", "udp://127.0.0.1:0",
+         "--exit-after-s", "5", *args],
+        capture_output=True, text=True, timeout=60,
+    )
+    assert result.returncode != 0 and message in result.stderr

@@ -1,0 +1,155 @@
+"""The ``robot`` preset over the hardware driver: learning on the lock-step simulated robot equals
+learning in simulation, seed by seed; and a learned policy walks over a lossy, jittery real-time
+link.
+
+Part 1, per seed: ``pmrl robot-train`` against ``pmrl sim-robot --lockstep --start robot`` over UDP
+loopback, and :func:`pmrl.train` of the same configuration in process. Reported: first 30-step
+trial, final greedy walk, wall time of each, and whether the two runs are bit-identical (trial
+records without wall-clock columns, and the learner's pickled state).
+
+Part 2 (``--faults-seed``): the learner of that seed's in-process run walks one greedy trial over
+a real-time simulated robot with ``--loss`` frame loss each way and ``--jitter-ms`` jitter;
+reported: steps, fall, frames the host saw, out-of-order frames, robot time lost to missing frames.
+
+Results are appended seed by seed to ``--out``/robot_over_driver.json (atomically rewritten).
+
+Run: python benches/robot_over_driver.py --seeds 10 [--trials 100] [--out DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import os
+import pickle
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pmrl
+from pmrl.hardware import NetworkRobot, SensorWatchdog
+from pmrl.hardware.robot_train import (
+    resolve_walker_table,
+    robot_train,
+    trial_settings,
+    walking_controller,
+)
+from pmrl.hardware.walker import HardwareWalker
+from pmrl.trainer import WALL_CLOCK_COLUMNS, run_trial
+
+
+@contextlib.contextmanager
+def sim_robot(*args: str) -> Iterator[str]:
+    """``pmrl sim-robot --start robot`` on a free loopback port; yields its URL."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "pmrl", "sim-robot", "--listen", "udp://127.0.0.1:0",
+         "--start", "robot", *args],
+        stdout=subprocess.PIPE, text=True,
+    )
+    try:
+        assert process.stdout is not None
+        yield process.stdout.readline().split()[1]
+    finally:
+        process.kill()
+        process.wait(timeout=10)
+
+
+def reproducible(result: pmrl.TrainResult) -> list[dict[str, Any]]:
+    """The trial records without their wall-clock columns."""
+    return [{k: v for k, v in vars(r).items() if k not in WALL_CLOCK_COLUMNS}
+            for r in result.records]
+
+
+def compare_seed(config: pmrl.Config, out: Path) -> tuple[dict[str, Any], pmrl.TrainResult]:
+    """Trains ``config`` over the driver and in process; the comparison row."""
+    seed = config.trial.seed
+    start = time.perf_counter()
+    direct = pmrl.train(config, out_dir=out, run_name=f"direct-seed{seed}")
+    direct_s = time.perf_counter() - start
+    start = time.perf_counter()
+    with sim_robot("--lockstep", "--watchdog-ms", "2000") as url:
+        driver = robot_train(url, config, out_dir=out, run_name=f"driver-seed{seed}",
+                             auto_reset=True, stale_after_s=2.0)
+    driver_s = time.perf_counter() - start
+    identical = (reproducible(driver) == reproducible(direct)
+                 and pickle.dumps(driver.learner) == pickle.dumps(direct.learner))
+    row = {
+        "seed": seed,
+        "first_success_trial": driver.first_success_trial,
+        "final_walk_s": driver.final_walk_s,
+        "final_walk_steps": driver.evaluations[-1].steps if driver.evaluations else None,
+        "bit_identical_to_simulation": identical,
+        "driver_wall_s": round(driver_s, 1),
+        "simulation_wall_s": round(direct_s, 1),
+        "driver_robot_ticks": sum(r.sim_ticks for r in driver.records),
+    }
+    return row, direct
+
+
+def faulty_walk(learner: pmrl.PoincareLearner, config: pmrl.Config, loss: float,
+                jitter_ms: float) -> dict[str, Any]:
+    """One greedy trial of ``learner`` over a real-time link with loss and jitter. The
+    watchdogs are opened to 200 ms: scheduling pauses of a busy machine are not link faults."""
+    table = resolve_walker_table(config.walker)
+    faults = ("--loss", str(loss), "--jitter-ms", str(jitter_ms), "--fault-seed", "1",
+              "--watchdog-ms", "200")
+    with sim_robot(*faults) as url:
+        watchdog = SensorWatchdog(stale_after_s=0.2, max_gap_s=0.2)
+        with NetworkRobot(url, watchdog=watchdog) as robot:
+            walker = HardwareWalker(robot, walking_controller(table), trial_settings(table),
+                                    start_phase=table["initial_phase_rad"])
+            outcome = run_trial(walker, learner, seed=0)
+            return {
+                "loss": loss, "jitter_ms": jitter_ms, "steps": outcome.steps,
+                "fell": outcome.fell, "robot_time_s": outcome.duration_s,
+                "frames_seen": outcome.sim_ticks, "out_of_order": watchdog.out_of_order,
+                "missing_frames_s": round(watchdog.missing_frames_s, 3),
+            }
+
+
+def write(path: Path, data: dict[str, Any]) -> None:
+    """Writes ``data`` as JSON atomically."""
+    with tempfile.NamedTemporaryFile("w", dir=path.parent, delete=False) as file:
+        json.dump(data, file, indent=2)
+    os.replace(file.name, path)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--first-seed", type=int, default=0)
+    parser.add_argument("--trials", type=int, default=100)
+    parser.add_argument("--faults-seed", type=int, default=0,
+                        help="seed whose learned policy walks over the faulty link")
+    parser.add_argument("--loss", type=float, default=0.05)
+    parser.add_argument("--jitter-ms", type=float, default=2.0)
+    parser.add_argument("--out", default="runs/robot-over-driver")
+    args = parser.parse_args()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    results: dict[str, Any] = {"seeds": [], "faulty_walk": None}
+    for seed in range(args.first_seed, args.first_seed + args.seeds):
+        config = pmrl.load_config("robot", {"trial": {"seed": seed, "n_trials": args.trials}})
+        row, direct = compare_seed(config, out)
+        results["seeds"].append(row)
+        print(json.dumps(row), flush=True)
+        if seed == args.faults_seed:
+            results["faulty_walk"] = faulty_walk(direct.learner, config, args.loss,
+                                                 args.jitter_ms)
+            print(json.dumps(results["faulty_walk"]), flush=True)
+        write(out / "robot_over_driver.json", results)
+    rows = results["seeds"]
+    walked = sum(r["final_walk_steps"] is not None and r["final_walk_steps"] >= 30 for r in rows)
+    print(f"{sum(r['first_success_trial'] is not None for r in rows)}/{len(rows)} seeds had a "
+          f"30-step trial over the driver; {walked}/{len(rows)} final greedy policies walk 30 "
+          f"steps; {sum(r['bit_identical_to_simulation'] for r in rows)}/{len(rows)} runs "
+          "bit-identical to simulation")
+
+
+if __name__ == "__main__":
+    main()
