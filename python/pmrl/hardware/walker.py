@@ -237,7 +237,7 @@ class HardwareWalker:
         try:
             return self._start_trial()
         except BaseException as error:
-            self._abort_log(error)
+            self._stop(error)
             raise
 
     def _start_trial(self) -> SectionResult:
@@ -266,37 +266,32 @@ class HardwareWalker:
         settings = self.settings
         machine = StateMachineController(dict(settings.state_machine), stance="left",
                                          time=self._ticks * CONTROL_PERIOD_S)
-        try:
-            while True:
-                torques, touchdown = machine.tick(
-                    self._ticks * CONTROL_PERIOD_S, frame.joint_angles,
-                    frame.joint_velocities, frame.foot_contact, frame.hip_position,
-                    frame.hip_velocity,
-                )
-                if touchdown:
-                    self._touchdowns += 1
-                    if self._touchdowns == settings.state_machine_steps:
-                        offset = math.pi if machine.stance == "right" else 0.0
-                        self.controller.reset(self.controller.reset_phase + offset,
-                                              machine.stance)
-                        self._tick_controller(frame, 0.0)
-                        return None
-                self._send(frame, torques)
-                frame = self.robot.read()
-                reward = self._advance(frame, ret)
-                if frame.hip_position[1] < settings.fall_height_m:
-                    ret.push(reward + settings.fall_penalty)
-                    LOG.warning("fall during the state machine's steps: hip at %.3f m",
-                                frame.hip_position[1])
-                    return self._finish(frame, ret, 0, None, fell=True, timed_out=False)
-                self._previous_us = frame.timestamp_us
-                ret.push(reward)
-                if self._ticks >= self._time_ticks:
-                    return self._finish(frame, ret, 0, None, fell=False, timed_out=True)
-        except BaseException as error:
-            self.robot.send_safe(f"trial aborted by {type(error).__name__}: {error}")
-            self._abort_log(error)
-            raise
+        while True:
+            torques, touchdown = machine.tick(
+                self._ticks * CONTROL_PERIOD_S, frame.joint_angles,
+                frame.joint_velocities, frame.foot_contact, frame.hip_position,
+                frame.hip_velocity,
+            )
+            if touchdown:
+                self._touchdowns += 1
+                if self._touchdowns == settings.state_machine_steps:
+                    offset = math.pi if machine.stance == "right" else 0.0
+                    self.controller.reset(self.controller.reset_phase + offset,
+                                          machine.stance)
+                    self._tick_controller(frame, 0.0)
+                    return None
+            self._send(frame, torques)
+            frame = self.robot.read()
+            reward = self._advance(frame, ret)
+            if frame.hip_position[1] < settings.fall_height_m:
+                ret.push(reward + settings.fall_penalty)
+                LOG.warning("fall during the state machine's steps: hip at %.3f m",
+                            frame.hip_position[1])
+                return self._finish(frame, ret, 0, None, fell=True, timed_out=False)
+            self._previous_us = frame.timestamp_us
+            ret.push(reward)
+            if self._ticks >= self._time_ticks:
+                return self._finish(frame, ret, 0, None, fell=False, timed_out=True)
 
     def run_option(self, u: Sequence[float], *, trace: bool = False) -> SectionResult:
         """Applies ``u`` (rad: (θ_hip, θ_knee) or (θ_knee,)) at the current section and runs to
@@ -315,7 +310,11 @@ class HardwareWalker:
         hip, knee = (values[0], values[1]) if len(values) == 2 else (0.0, values[0])
         self.controller.set_action(hip, knee)
         self._at_section = False
-        return self._run(_Return(self.settings.discount_per_step), self._section_reward())
+        try:
+            return self._run(_Return(self.settings.discount_per_step), self._section_reward())
+        except BaseException as error:
+            self._stop(error)
+            raise
 
     def _section_reward(self) -> float:
         return self.settings.survival_reward if self.settings.reward == "survival" else 0.0
@@ -345,35 +344,32 @@ class HardwareWalker:
     def _run(self, ret: _Return, section_reward: float) -> SectionResult:
         settings = self.settings
         start = self._ticks
-        try:
-            while True:
-                frame = self.robot.read()
-                reward = self._advance(frame, ret)
-                if frame.hip_position[1] < settings.fall_height_m:
-                    ret.push(reward + settings.fall_penalty)
-                    LOG.warning("fall: hip at %.3f m", frame.hip_position[1])
-                    return self._finish(frame, ret, start, None, fell=True, timed_out=False)
-                stance = self.controller.stance
-                self._tick_controller(frame, (frame.timestamp_us - self._previous_us) / 1e6)
-                self._previous_us = frame.timestamp_us
-                if self.controller.stance != stance:
-                    self._touchdowns += 1
-                section = self.controller.section_crossed
-                if section is not None:
-                    reward += section_reward
-                ret.push(reward)
-                timed_out = self._ticks >= self._time_ticks or (
-                    settings.step_limit > 0 and self._touchdowns >= settings.step_limit
-                )
-                if section is not None or timed_out:
-                    return self._finish(frame, ret, start, section, fell=False,
-                                        timed_out=timed_out)
-        except BaseException as error:
-            self.robot.send_safe(f"trial aborted by {type(error).__name__}: {error}")
-            self._abort_log(error)
-            raise
+        while True:
+            frame = self.robot.read()
+            reward = self._advance(frame, ret)
+            if frame.hip_position[1] < settings.fall_height_m:
+                ret.push(reward + settings.fall_penalty)
+                LOG.warning("fall: hip at %.3f m", frame.hip_position[1])
+                return self._finish(frame, ret, start, None, fell=True, timed_out=False)
+            stance = self.controller.stance
+            self._tick_controller(frame, (frame.timestamp_us - self._previous_us) / 1e6)
+            self._previous_us = frame.timestamp_us
+            if self.controller.stance != stance:
+                self._touchdowns += 1
+            section = self.controller.section_crossed
+            if section is not None:
+                reward += section_reward
+            ret.push(reward)
+            timed_out = self._ticks >= self._time_ticks or (
+                settings.step_limit > 0 and self._touchdowns >= settings.step_limit
+            )
+            if section is not None or timed_out:
+                return self._finish(frame, ret, start, section, fell=False,
+                                    timed_out=timed_out)
 
-    def _abort_log(self, error: BaseException) -> None:
+    def _stop(self, error: BaseException) -> None:
+        """Any exception on the trial's path: zero torques and DISARM, the log aborted."""
+        self.robot.send_safe(f"trial aborted by {type(error).__name__}: {error}")
         if self.trial_log is not None and self.trial_log.active:
             self.trial_log.abort(f"{type(error).__name__}: {error}")
 
