@@ -415,3 +415,34 @@ fn robot_preset_starts_with_six_state_machine_steps() {
     let next = w.run_option(&[0.0], false).unwrap();
     assert!(next.ticks > 0);
 }
+
+#[test]
+fn a_robot_preset_reset_is_the_same_whatever_trial_ran_before() {
+    let mut used = walker(WalkerConfig::robot());
+    let fresh = walker(WalkerConfig::robot()).reset(3).unwrap();
+    assert_eq!(
+        fresh.steps, 6,
+        "the state machine's six steps, then the first section"
+    );
+    used.reset(0).unwrap();
+    while !used.run_option(&[0.2], false).unwrap().done() {}
+    assert_eq!(used.reset(3).unwrap(), fresh);
+}
+
+#[test]
+fn start_state_is_where_reset_starts() {
+    for config in [WalkerConfig::default(), WalkerConfig::robot()] {
+        let mut walker = walker(config);
+        let start = walker.start_state(5).unwrap();
+        assert_eq!(walker.state(), start);
+        assert_eq!(start.1[0], walker.config().initial_hip_velocity_m_s);
+        let params = walker.config().plant;
+        let lowest = foot_height(&params, &start.0, Leg::Left).min(foot_height(
+            &params,
+            &start.0,
+            Leg::Right,
+        ));
+        assert!(lowest.abs() < 1e-12, "one foot on the ground: {lowest}");
+        assert!(walker.done(), "a start is not a trial: reset first");
+    }
+}
