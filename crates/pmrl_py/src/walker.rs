@@ -16,6 +16,9 @@ use crate::convert::to_array;
 use crate::errors::{invalid, sim_error};
 
 /// Registers the walker classes and functions in the native module.
+/// `(q, qd)` as two numpy arrays of shape (6,).
+type StateArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Walker>()?;
     m.add_class::<SectionResult>()?;
@@ -144,10 +147,7 @@ impl Walker {
     }
 
     /// `(q, qd)`: q = [x_hip, y_hip, hip_L, knee_L, hip_R, knee_R] (m, rad) and its rates.
-    fn state<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+    fn state<'py>(&self, py: Python<'py>) -> StateArrays<'py> {
         let (q, qd) = self.inner.state();
         (PyArray1::from_slice(py, &q), PyArray1::from_slice(py, &qd))
     }
@@ -157,11 +157,7 @@ impl Walker {
     /// state machine walks from. The posture a robot must be placed at to run the same trial
     /// (`pmrl sim-robot --start`). Leaves the plant there; `reset` is needed before options.
     #[pyo3(signature = (seed=0))]
-    fn start_state<'py>(
-        &mut self,
-        py: Python<'py>,
-        seed: u64,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn start_state<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<StateArrays<'py>> {
         let (q, qd) = self.inner.start_state(seed).map_err(sim_error)?;
         Ok((PyArray1::from_slice(py, &q), PyArray1::from_slice(py, &qd)))
     }
