@@ -9,7 +9,8 @@ records without wall-clock columns, and the learner's pickled state).
 
 Part 2 (``--faults-seed``): the learner of that seed's in-process run walks one greedy trial over
 a real-time simulated robot with ``--loss`` frame loss each way and ``--jitter-ms`` jitter;
-reported: steps, fall, frames the host saw, out-of-order frames, robot time lost to missing frames.
+reported: steps, fall, robot time walked, out-of-order frames, robot time of the frames the host
+never saw.
 
 Results are appended seed by seed to ``--out``/robot_over_driver.json (atomically rewritten).
 
@@ -107,7 +108,7 @@ def faulty_walk(learner: pmrl.PoincareLearner, config: pmrl.Config, loss: float,
             return {
                 "loss": loss, "jitter_ms": jitter_ms, "steps": outcome.steps,
                 "fell": outcome.fell, "robot_time_s": outcome.duration_s,
-                "frames_seen": outcome.sim_ticks, "out_of_order": watchdog.out_of_order,
+                "out_of_order": watchdog.out_of_order,
                 "missing_frames_s": round(watchdog.missing_frames_s, 3),
             }
 

@@ -181,4 +181,3 @@ def test_a_learned_policy_walks_over_a_lossy_jittery_real_time_link(tmp_path):
     assert outcome.steps == 30 and not outcome.fell and outcome.success
     # The faults happened: frames came out of order, and robot ticks went unseen.
     assert watchdog.out_of_order > 0 and watchdog.missing_frames_s > 0
-    assert outcome.sim_ticks < outcome.duration_s * 1000
