@@ -84,6 +84,7 @@ def compare_seed(config: pmrl.Config, out: Path) -> tuple[dict[str, Any], pmrl.T
         "first_success_trial": driver.first_success_trial,
         "final_walk_s": driver.final_walk_s,
         "final_walk_steps": driver.evaluations[-1].steps if driver.evaluations else None,
+        "final_success": bool(driver.evaluations) and driver.evaluations[-1].success,
         "bit_identical_to_simulation": identical,
         "driver_wall_s": round(driver_s, 1),
         "simulation_wall_s": round(direct_s, 1),
@@ -145,10 +146,10 @@ def main() -> None:
             print(json.dumps(results["faulty_walk"]), flush=True)
         write(out / "robot_over_driver.json", results)
     rows = results["seeds"]
-    walked = sum(r["final_walk_steps"] is not None and r["final_walk_steps"] >= 30 for r in rows)
+    walked = sum(r["final_success"] for r in rows)
     print(f"{sum(r['first_success_trial'] is not None for r in rows)}/{len(rows)} seeds had a "
-          f"30-step trial over the driver; {walked}/{len(rows)} final greedy policies walk 30 "
-          f"steps; {sum(r['bit_identical_to_simulation'] for r in rows)}/{len(rows)} runs "
+          f"30-step trial over the driver; {walked}/{len(rows)} final greedy policies walk the 30 "
+          f"steps forward; {sum(r['bit_identical_to_simulation'] for r in rows)}/{len(rows)} runs "
           "bit-identical to simulation")
 
 
