@@ -7,10 +7,12 @@ loopback, and :func:`pmrl.train` of the same configuration in process. Reported:
 trial, final greedy walk, wall time of each, and whether the two runs are bit-identical (trial
 records without wall-clock columns, and the learner's pickled state).
 
-Part 2 (``--faults-seed``): the learner of that seed's in-process run walks one greedy trial over
-a real-time simulated robot with ``--loss`` frame loss each way and ``--jitter-ms`` jitter;
-reported: steps, fall, robot time walked, out-of-order frames, robot time of the frames the host
-never saw.
+Part 2 (``--faults-trials`` N): greedy trials over a real-time simulated robot with ``--loss``
+frame loss each way and ``--jitter-ms`` jitter (fault seeds 1..N), for the policy learned by the
+first seed's in-process run and for one learned from noisy starts (0.01 rad, 0.03 m/s); per
+trial: 30 steps walked forward or not, steps, robot time, out-of-order frames, robot time of the
+frames the host never saw. The watchdogs are opened to 200 ms (scheduling pauses of a busy machine
+are not link faults).
 
 Results are appended seed by seed to ``--out``/robot_over_driver.json (atomically rewritten).
 
@@ -93,25 +95,30 @@ def compare_seed(config: pmrl.Config, out: Path) -> tuple[dict[str, Any], pmrl.T
     return row, direct
 
 
-def faulty_walk(learner: pmrl.PoincareLearner, config: pmrl.Config, loss: float,
-                jitter_ms: float) -> dict[str, Any]:
-    """One greedy trial of ``learner`` over a real-time link with loss and jitter. The
-    watchdogs are opened to 200 ms: scheduling pauses of a busy machine are not link faults."""
-    table = resolve_walker_table(config.walker)
-    faults = ("--loss", str(loss), "--jitter-ms", str(jitter_ms), "--fault-seed", "1",
-              "--watchdog-ms", "200")
-    with sim_robot(*faults) as url:
-        watchdog = SensorWatchdog(stale_after_s=0.2, max_gap_s=0.2)
-        with NetworkRobot(url, watchdog=watchdog) as robot:
-            walker = HardwareWalker(robot, walking_controller(table), trial_settings(table),
-                                    start_phase=table["initial_phase_rad"])
-            outcome = run_trial(walker, learner, seed=0)
-            return {
-                "loss": loss, "jitter_ms": jitter_ms, "steps": outcome.steps,
-                "fell": outcome.fell, "robot_time_s": outcome.duration_s,
-                "out_of_order": watchdog.out_of_order,
-                "missing_frames_s": round(watchdog.missing_frames_s, 3),
-            }
+START_NOISE = {"initial_angle_noise_rad": 0.01, "initial_velocity_noise_m_s": 0.03}
+
+
+def faulty_walks(learner: pmrl.PoincareLearner, trials: int, loss: float,
+                 jitter_ms: float) -> list[dict[str, Any]]:
+    """Greedy trials of ``learner`` over a real-time link with loss and jitter."""
+    table = resolve_walker_table(pmrl.load_config("robot").walker)
+    rows = []
+    for fault_seed in range(1, trials + 1):
+        faults = ("--loss", str(loss), "--jitter-ms", str(jitter_ms), "--fault-seed",
+                  str(fault_seed), "--watchdog-ms", "200")
+        with sim_robot(*faults) as url:
+            watchdog = SensorWatchdog(stale_after_s=0.2, max_gap_s=0.2)
+            with NetworkRobot(url, watchdog=watchdog) as robot:
+                walker = HardwareWalker(robot, walking_controller(table), trial_settings(table),
+                                        start_phase=table["initial_phase_rad"])
+                outcome = run_trial(walker, learner, seed=0)
+        rows.append({
+            "fault_seed": fault_seed, "walked": outcome.success, "steps": outcome.steps,
+            "robot_time_s": outcome.duration_s, "out_of_order": watchdog.out_of_order,
+            "missing_frames_s": round(watchdog.missing_frames_s, 3),
+        })
+        print(json.dumps(rows[-1]), flush=True)
+    return rows
 
 
 def write(path: Path, data: dict[str, Any]) -> None:
@@ -126,25 +133,35 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--trials", type=int, default=100)
-    parser.add_argument("--faults-seed", type=int, default=0,
-                        help="seed whose learned policy walks over the faulty link")
+    parser.add_argument("--faults-trials", type=int, default=10,
+                        help="real-time trials over the faulty link per policy (0: none)")
     parser.add_argument("--loss", type=float, default=0.05)
     parser.add_argument("--jitter-ms", type=float, default=2.0)
     parser.add_argument("--out", default="runs/robot-over-driver")
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    results: dict[str, Any] = {"seeds": [], "faulty_walk": None}
+    results: dict[str, Any] = {"seeds": [], "faulty_walks": {}}
+    first: pmrl.TrainResult | None = None
     for seed in range(args.first_seed, args.first_seed + args.seeds):
         config = pmrl.load_config("robot", {"trial": {"seed": seed, "n_trials": args.trials}})
         row, direct = compare_seed(config, out)
+        first = first or direct
         results["seeds"].append(row)
         print(json.dumps(row), flush=True)
-        if seed == args.faults_seed:
-            results["faulty_walk"] = faulty_walk(direct.learner, config, args.loss,
-                                                 args.jitter_ms)
-            print(json.dumps(results["faulty_walk"]), flush=True)
         write(out / "robot_over_driver.json", results)
+    if args.faults_trials > 0 and first is not None:
+        noisy = pmrl.load_config("robot", {"trial": {"seed": 2, "n_trials": args.trials},
+                                           "walker": START_NOISE})
+        policies = {f"preset, seed {args.first_seed}": first.learner,
+                    "noisy starts, seed 2": pmrl.train(noisy, out_dir=out,
+                                                       run_name="noisy-seed2").learner}
+        for name, learner in policies.items():
+            walks = faulty_walks(learner, args.faults_trials, args.loss, args.jitter_ms)
+            results["faulty_walks"][name] = walks
+            write(out / "robot_over_driver.json", results)
+            print(f"{name}: {sum(w['walked'] for w in walks)}/{len(walks)} real-time trials "
+                  f"walk 30 steps with {args.loss:.0%} loss and {args.jitter_ms} ms jitter")
     rows = results["seeds"]
     walked = sum(r["final_success"] for r in rows)
     print(f"{sum(r['first_success_trial'] is not None for r in rows)}/{len(rows)} seeds had a "
