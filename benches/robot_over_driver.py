@@ -9,7 +9,8 @@ records without wall-clock columns, and the learner's pickled state).
 
 Part 2 (``--faults-trials`` N): greedy trials over a real-time simulated robot with ``--loss``
 frame loss each way and ``--jitter-ms`` jitter (fault seeds 1..N), for the policy learned by the
-first seed's in-process run and for one learned from noisy starts (0.01 rad, 0.03 m/s); per
+first seed's in-process run and for one learned with ``ROBUST`` walker settings (noisy starts,
+0.25 s touchdown debounce); per
 trial: 30 steps walked forward or not, steps, robot time, out-of-order frames, robot time of the
 frames the host never saw. The watchdogs are opened to 200 ms (scheduling pauses of a busy machine
 are not link faults).
@@ -95,13 +96,17 @@ def compare_seed(config: pmrl.Config, out: Path) -> tuple[dict[str, Any], pmrl.T
     return row, direct
 
 
-START_NOISE = {"initial_angle_noise_rad": 0.01, "initial_velocity_noise_m_s": 0.03}
+ROBUST = {"initial_angle_noise_rad": 0.01, "initial_velocity_noise_m_s": 0.03,
+          "min_swing_s": 0.25}
+"""Walker settings of the robust policy (tests/test_hardware_walker.py): noisy starts and a
+0.25 s touchdown debounce."""
 
 
-def faulty_walks(learner: pmrl.PoincareLearner, trials: int, loss: float,
-                 jitter_ms: float) -> list[dict[str, Any]]:
-    """Greedy trials of ``learner`` over a real-time link with loss and jitter."""
-    table = resolve_walker_table(pmrl.load_config("robot").walker)
+def faulty_walks(learner: pmrl.PoincareLearner, walker_table: dict[str, Any], trials: int,
+                 loss: float, jitter_ms: float) -> list[dict[str, Any]]:
+    """Greedy trials of ``learner`` over a real-time link with loss and jitter, the controller
+    built from ``walker_table``."""
+    table = resolve_walker_table(walker_table)
     rows = []
     for fault_seed in range(1, trials + 1):
         faults = ("--loss", str(loss), "--jitter-ms", str(jitter_ms), "--fault-seed",
@@ -151,13 +156,13 @@ def main() -> None:
         print(json.dumps(row), flush=True)
         write(out / "robot_over_driver.json", results)
     if args.faults_trials > 0 and first is not None:
-        noisy = pmrl.load_config("robot", {"trial": {"seed": 2, "n_trials": args.trials},
-                                           "walker": START_NOISE})
-        policies = {f"preset, seed {args.first_seed}": first.learner,
-                    "noisy starts, seed 2": pmrl.train(noisy, out_dir=out,
-                                                       run_name="noisy-seed2").learner}
-        for name, learner in policies.items():
-            walks = faulty_walks(learner, args.faults_trials, args.loss, args.jitter_ms)
+        robust = pmrl.load_config("robot", {"trial": {"seed": 2, "n_trials": args.trials},
+                                            "walker": ROBUST})
+        robust_learner = pmrl.train(robust, out_dir=out, run_name="robust-seed2").learner
+        policies = {f"preset, seed {args.first_seed}": (first.learner, first.config.walker),
+                    "robust settings, seed 2": (robust_learner, robust.walker)}
+        for name, (learner, table) in policies.items():
+            walks = faulty_walks(learner, table, args.faults_trials, args.loss, args.jitter_ms)
             results["faulty_walks"][name] = walks
             write(out / "robot_over_driver.json", results)
             print(f"{name}: {sum(w['walked'] for w in walks)}/{len(walks)} real-time trials "

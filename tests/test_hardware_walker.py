@@ -162,21 +162,24 @@ def test_settings_are_validated():
             TrialSettings(**bad)
 
 
-START_NOISE = {"initial_angle_noise_rad": 0.01, "initial_velocity_noise_m_s": 0.03}
-"""Start noise for learning a policy that has seen more than one start (the preset has none)."""
+ROBUST = {"initial_angle_noise_rad": 0.01, "initial_velocity_noise_m_s": 0.03,
+          "min_swing_s": 0.25}
+"""Walker settings for a policy that survives a faulty link: starts with noise (the preset has
+none, so its policy has only ever seen one start), and a touchdown debounce of 0.25 s (a swing
+foot scuffing the ground early in the first step after the state machine is not a touchdown)."""
 
 
 def test_a_learned_policy_walks_over_a_lossy_jittery_real_time_link(tmp_path):
     """The issue's 5 % loss each way and 2 ms jitter, in real time (1 kHz wall clock), with a
-    policy learned in simulation from noisy starts. Not every fault sequence is survived (the
-    state machine's start stumbles under some; ``benches/robot_over_driver.py`` measures the
-    rate), so the trial is repeated with new fault seeds, at most three times. The watchdogs are
+    policy learned in simulation with the :data:`ROBUST` walker settings. Not every fault
+    sequence is survived (``benches/robot_over_driver.py`` measures the rate), so the trial is
+    repeated with new fault seeds, at most three times. The watchdogs are
     opened to 200 ms so that they do not end the trial: the link's faults are tested here, the
     watchdogs in their own tests."""
-    config = pmrl.load_config("robot", {"trial": {"seed": 2}, "walker": START_NOISE})
+    config = pmrl.load_config("robot", {"trial": {"seed": 2}, "walker": ROBUST})
     learned = pmrl.train(config, out_dir=tmp_path, run_name="learn", progress=False)
     assert learned.evaluations[-1].success, "in simulation the greedy policy walks 30 steps"
-    table = resolve_walker_table(pmrl.load_config("robot").walker)
+    table = resolve_walker_table(config.walker)
     outcomes = []
     for fault_seed in range(1, 4):
         faults = ("--loss", "0.05", "--jitter-ms", "2", "--fault-seed", str(fault_seed),
