@@ -17,7 +17,8 @@ are not link faults).
 
 Results are appended seed by seed to ``--out``/robot_over_driver.json (atomically rewritten).
 
-Run: python benches/robot_over_driver.py --seeds 10 [--trials 100] [--out DIR]
+Run: python benches/robot_over_driver.py --seeds 10 [--trials 100] [--faults-trials 10]
+[--out DIR] (``--seeds 0``: part 2 only).
 """
 
 from __future__ import annotations
@@ -155,7 +156,11 @@ def main() -> None:
         results["seeds"].append(row)
         print(json.dumps(row), flush=True)
         write(out / "robot_over_driver.json", results)
-    if args.faults_trials > 0 and first is not None:
+    if args.faults_trials > 0:
+        if first is None:  # --seeds 0: only part 2, on the first seed's in-process run
+            config = pmrl.load_config("robot", {"trial": {"seed": args.first_seed,
+                                                          "n_trials": args.trials}})
+            first = pmrl.train(config, out_dir=out, run_name=f"direct-seed{args.first_seed}")
         robust = pmrl.load_config("robot", {"trial": {"seed": 2, "n_trials": args.trials},
                                             "walker": ROBUST})
         robust_learner = pmrl.train(robust, out_dir=out, run_name="robust-seed2").learner
