@@ -153,3 +153,32 @@ fn invalid_parameters_are_named() {
         .to_string()
         .contains("min_swing_time_s"));
 }
+
+/// A reading at `time_s` with the right (swing) hip at `right_hip_rad` and the right foot's
+/// contact switch `right_contact`; the left foot is on the ground.
+fn swing_reading(time_s: f64, right_hip_rad: f64, right_contact: bool) -> biped_sim::SensorReading {
+    biped_sim::SensorReading {
+        time_s,
+        joint_angles_rad: [0.0, 0.1, right_hip_rad, 0.3],
+        joint_velocities_rad_s: [0.0; 4],
+        foot_contact: [true, right_contact],
+        hip_position_m: [0.0, 0.4],
+        hip_velocity_m_s: [0.3, 0.0],
+    }
+}
+
+#[test]
+fn an_extending_foot_already_on_the_ground_is_a_touchdown_once_it_swung_long_enough() {
+    let params = StateMachineParams::default();
+    let past = params.extend_hip_threshold_rad + 0.05;
+    let mut machine = StateMachineController::new(params, Leg::Left, 0.0).unwrap();
+    // The right foot lands while still swinging (hip below the threshold): no touchdown yet.
+    assert!(!machine.tick(&swing_reading(0.05, 0.2, true)).unwrap().1);
+    assert_eq!(machine.leg_state(Leg::Right), LegState::Swing);
+    // Its hip passes the threshold with the foot down, before the minimum swing time: extend.
+    assert!(!machine.tick(&swing_reading(0.10, past, true)).unwrap().1);
+    assert_eq!(machine.leg_state(Leg::Right), LegState::Extend);
+    // No new rising edge ever comes; the closed contact after the minimum swing time counts.
+    let (_, touchdown) = machine.tick(&swing_reading(0.15, past, true)).unwrap();
+    assert!(touchdown && machine.stance() == Leg::Right && machine.touchdowns() == 1);
+}

@@ -160,7 +160,6 @@ pub struct StateMachineController {
     stance: Leg,
     swing_state: LegState,
     swing_start_s: f64,
-    previous_contact: [bool; 2],
     touchdowns: u32,
 }
 
@@ -177,7 +176,6 @@ impl StateMachineController {
             stance,
             swing_state: LegState::Swing,
             swing_start_s: time_s,
-            previous_contact: [true, true],
             touchdowns: 0,
         })
     }
@@ -240,8 +238,6 @@ impl StateMachineController {
         }
         let swing = self.stance.other();
         let contact = reading.foot_contact[swing.index()];
-        let rising = contact && !self.previous_contact[swing.index()];
-        self.previous_contact = reading.foot_contact;
         let swung_long_enough = reading.time_s - self.swing_start_s >= self.params.min_swing_time_s;
         let mut touchdown = false;
         match self.swing_state {
@@ -254,7 +250,11 @@ impl StateMachineController {
             }
             LegState::Extend | LegState::Stance => {}
         }
-        if self.swing_state == LegState::Extend && rising && swung_long_enough {
+        // The extending foot on the ground is a touchdown, whether its contact rose in this tick
+        // or was already closed when the knee began to extend or the minimum swing time ran out
+        // (a foot that lands early, or a lost frame that hides the rising edge, must not leave
+        // the machine waiting in double support for an edge that never comes).
+        if self.swing_state == LegState::Extend && contact && swung_long_enough {
             self.stance = swing;
             self.swing_state = LegState::Swing;
             self.swing_start_s = reading.time_s;

@@ -11,7 +11,7 @@
 //! - **extend**: once the swinging hip has flexed past a threshold, the knee extends to reach
 //!   forward for the touchdown.
 //!
-//! A touchdown (rising edge of the extending foot's contact, after a minimum swing time) makes
+//! A touchdown (the extending foot's contact closed, after a minimum swing time) makes
 //! that leg the stance leg and starts the other leg's swing. Torques are the PD servo of eq. 11
 //! toward each state's target angles, with the paper's gains (stance knee 9 N·m/rad).
 //!
