@@ -16,7 +16,7 @@ mod walker;
 use pyo3::prelude::*;
 
 /// mimalloc serves every Rust allocation of the extension: Rapier allocates and frees scratch
-/// buffers on every 1 ms physics step, and the walker runs about 5 % more ticks per second with
+/// buffers on every 1 ms physics step, and the walker runs about 4 % more ticks per second with
 /// mimalloc than with the system allocator (same results bit for bit; README, "Time").
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

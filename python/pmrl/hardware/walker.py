@@ -283,10 +283,7 @@ class HardwareWalker:
             self._send(frame, torques)
             frame = self.robot.read()
             reward = self._advance(frame, ret)
-            if frame.hip_position[1] < settings.fall_height_m:
-                ret.push(reward + settings.fall_penalty)
-                LOG.warning("fall during the state machine's steps: hip at %.3f m",
-                            frame.hip_position[1])
+            if reward is None:
                 return self._finish(frame, ret, 0, None, fell=True, timed_out=False)
             self._previous_us = frame.timestamp_us
             ret.push(reward)
@@ -331,14 +328,20 @@ class HardwareWalker:
         if self.on_tick is not None:
             self.on_tick(frame, sent)
 
-    def _advance(self, frame: SensorFrame, ret: _Return) -> float:
+    def _advance(self, frame: SensorFrame, ret: _Return) -> float | None:
         """Counts the robot ticks up to ``frame`` and returns its step reward, pushed once
-        into ``ret`` for each tick skipped before it."""
+        into ``ret`` for each tick skipped before it. If ``frame`` shows a fall, its reward
+        plus the fall penalty is pushed too and None returned: the trial is over."""
+        settings = self.settings
         elapsed = max(1, round((frame.timestamp_us - self._previous_us) / 1000))
         self._ticks += elapsed
-        reward = self.settings.step_reward(frame.applied_torques, frame.hip_velocity[0])
+        reward = settings.step_reward(frame.applied_torques, frame.hip_velocity[0])
         for _ in range(elapsed - 1):
             ret.push(reward)
+        if frame.hip_position[1] < settings.fall_height_m:
+            ret.push(reward + settings.fall_penalty)
+            LOG.warning("fall: hip at %.3f m", frame.hip_position[1])
+            return None
         return reward
 
     def _run(self, ret: _Return, section_reward: float) -> SectionResult:
@@ -347,9 +350,7 @@ class HardwareWalker:
         while True:
             frame = self.robot.read()
             reward = self._advance(frame, ret)
-            if frame.hip_position[1] < settings.fall_height_m:
-                ret.push(reward + settings.fall_penalty)
-                LOG.warning("fall: hip at %.3f m", frame.hip_position[1])
+            if reward is None:
                 return self._finish(frame, ret, start, None, fell=True, timed_out=False)
             stance = self.controller.stance
             self._tick_controller(frame, (frame.timestamp_us - self._previous_us) / 1e6)
