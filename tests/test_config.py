@@ -39,7 +39,7 @@ def test_sim_preset_is_the_paper_section_iii_with_the_documented_deviations() ->
     assert config.learner.value_learning_rate == 0.2
     assert config.learner.n_actions == 2
     assert config.schedule == LinearDecaySigma.for_sim()
-    assert config.trial == TrialConfig(n_trials=200, seed=0, evaluate_every=0)
+    assert config.trial == TrialConfig(n_trials=200, seed=0, evaluate_every=5, min_speed_m_s=0.15)
     assert config.walker == {
         "period_s": 0.9,
         "phase_reset_rad": 0.7,
@@ -51,6 +51,15 @@ def test_sim_preset_is_the_paper_section_iii_with_the_documented_deviations() ->
         "step_limit": 0,
         "state_machine_steps": 0,
     }
+
+
+def test_paper_preset_is_section_iii_with_every_learner_constant_of_the_paper() -> None:
+    paper, sim = load_config("paper"), load_config("sim")
+    assert paper.learner == LearnerConfig()
+    assert paper.learner.map_metric == (2500.0, 225.0, 1600.0, 1600.0)
+    assert paper.learner.policy_learning_rate == 0.2
+    assert paper.learner.policy_gradient == "value"
+    assert (paper.schedule, paper.trial, paper.walker) == (sim.schedule, sim.trial, sim.walker)
 
 
 def test_robot_preset_is_the_paper_section_iv() -> None:
@@ -86,7 +95,15 @@ def test_the_discount_and_the_trial_limits_have_one_home_the_walker() -> None:
     learner_fields = {f.name for f in dataclasses.fields(LearnerConfig)}
     trial_fields = {f.name for f in dataclasses.fields(TrialConfig)}
     assert not {name for name in learner_fields | trial_fields if "discount" in name}
-    assert trial_fields == {"n_trials", "seed", "evaluate_every"}
+    assert trial_fields == {
+        "n_trials",
+        "seed",
+        "evaluate_every",
+        "min_speed_m_s",
+        "robust_starts",
+        "robust_angle_noise_rad",
+        "robust_velocity_noise_m_s",
+    }
 
 
 def test_dict_overrides_nested_and_dotted() -> None:

@@ -292,6 +292,53 @@ def test_policy_step_is_eq_19_on_a_linear_map_and_a_quadratic_value() -> None:
     assert learner.policy_model.to_bytes() == policy_before.to_bytes()
 
 
+def test_q_policy_step_is_the_gradient_of_the_one_option_action_value() -> None:
+    """``policy_gradient = "q"``: the maps also learn the option's reward R(x, u) and discount
+    Γ(x, u); with all three linear (one wide field) and V ≈ a quadratic, the step must be
+    α·(∂R/∂u + Γ̂·∇V(x̂)·B + V(x̂)·∂Γ/∂u), the gradient of Q̂ = R̂ + Γ̂·V(x̂)."""
+    config = replace(LearnerConfig(), map_metric=(0.01, 0.01, 0.01, 0.01), policy_gradient="q")
+    learner = PoincareLearner(config)
+    m, b, c = np.array([[0.5, 0.1], [-0.8, 0.6]]), np.array([[0.1, -0.04], [0.6, 1.1]]), PLANT_C
+    reward_slope, discount_slope = np.array([0.05, -0.02]), np.array([-0.03, 0.01])
+
+    def option(x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        reward = 0.01 + 0.1 * x[1] + reward_slope @ u
+        discount = 0.8 + 0.05 * x[0] + discount_slope @ u
+        return np.concatenate([m @ x + b @ u + c, [reward, discount]])
+
+    rng = np.random.default_rng(5)
+    for x, u in zip(
+        rng.uniform([-0.2, -1.0], [0.2, 1.0], size=(3000, 2)),
+        rng.uniform(-0.3, 0.3, size=(3000, 2)),
+        strict=True,
+    ):
+        learner.poincare_maps[0].update(np.concatenate([x, u]), option(x, u))
+    for x in rng.uniform([-0.2, -1.0], [0.2, 1.0], size=(30000, 2)):
+        learner.value_model.update(x, [quadratic_value(x)])
+
+    x = np.array([-0.02, 0.1])
+    a = learner.greedy(x)
+    predicted = option(x, a)
+    x_hat, discount = predicted[:2], predicted[3]
+    np.testing.assert_allclose(learner.predict_next(x, 0, a), x_hat, rtol=1e-6, atol=1e-8)
+    t = SectionTransition(x, 0, a, reward=predicted[2], discount=discount, x_next=x_hat, fell=False)
+    # The policy step reads V after this transition's update (eq. 16), as learn() does.
+    value_after = copy_of(learner.value_model)
+    td_error = predicted[2] + discount * learner.value(x_hat) - learner.value(x)
+    value_after.update(x, [learner.value(x) + 0.2 * td_error])
+    step = learner.learn(t)
+
+    h = 1e-6
+
+    def value(z: np.ndarray) -> float:
+        return float(value_after.predict(z)[0])
+
+    grad_v = np.array([(value(x_hat + e) - value(x_hat - e)) / (2 * h) for e in np.eye(2) * h])
+    expected = 0.2 * (reward_slope + discount * grad_v @ b + value(x_hat) * discount_slope)
+    np.testing.assert_allclose(step.policy_step, expected, rtol=1e-5, atol=1e-9)
+    assert np.linalg.norm(expected - 0.2 * grad_v @ b) > 1e-3, "the reward terms matter here"
+
+
 def test_act_adds_one_normal_draw_per_action_and_clips() -> None:
     learner = PoincareLearner()
     for x in np.random.default_rng(0).uniform([-0.1, -0.5], [0.1, 0.5], size=(500, 2)):

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import math
 import os
 import sys
 from collections.abc import Mapping
@@ -35,8 +36,10 @@ if sys.version_info >= (3, 11):
 else:
     import tomli as tomllib
 
-PRESETS = ("sim", "robot")
-"""Names of the presets shipped with the package."""
+PRESETS = ("sim", "robot", "paper")
+"""Names of the presets shipped with the package: ``sim`` (§III, with the deviations of
+docs/deviations.md), ``robot`` (§IV in simulation) and ``paper`` (§III with the paper's learner
+constants and none of the deviations)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -47,7 +50,21 @@ class TrialConfig:
     n_trials: int = setting(200, "number of trials in the run")
     seed: int = setting(0, "seed of the run: exploration noise and the walker's resets")
     evaluate_every: int = setting(
-        0, "a greedy trial (σ = 0, no learning) after every this many trials; 0: after the last"
+        5, "a greedy trial (σ = 0, no learning) after every this many trials; 0: after the last"
+    )
+    min_speed_m_s: float = setting(
+        0.15,
+        "success: the trial reaches its limit without a fall at a mean forward hip speed of at "
+        "least this [m/s]",
+    )
+    robust_starts: int = setting(
+        20, "greedy walks of the final policy from perturbed starts (walker reset seeds 0..N−1)"
+    )
+    robust_angle_noise_rad: float = setting(
+        0.01, "start noise of those walks on every joint angle (walker initial_angle_noise_rad)"
+    )
+    robust_velocity_noise_m_s: float = setting(
+        0.03, "start noise of those walks on the hip velocity (initial_velocity_noise_m_s)"
     )
 
     def __post_init__(self) -> None:
@@ -60,6 +77,16 @@ class TrialConfig:
             self.evaluate_every,
             "an integer >= 0 (0: only after the last trial)",
         )
+        require(
+            math.isfinite(self.min_speed_m_s) and self.min_speed_m_s >= 0,
+            "min_speed_m_s",
+            self.min_speed_m_s,
+            "a finite speed >= 0 m/s",
+        )
+        require(self.robust_starts >= 0, "robust_starts", self.robust_starts, "an integer >= 0")
+        for name in ("robust_angle_noise_rad", "robust_velocity_noise_m_s"):
+            value = getattr(self, name)
+            require(math.isfinite(value) and value >= 0, name, value, "a finite number >= 0")
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> TrialConfig:

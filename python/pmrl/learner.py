@@ -136,7 +136,7 @@ class PoincareLearner:
             raise TypeError(f"config = {config!r}: expected a LearnerConfig")
         c = self._config
         self._value = self._grid_model(1, c.value_metric)
-        self._policy = self._grid_model(c.n_actions, c.policy_metric)
+        self._policy = self._grid_model(c.n_actions, c.policy_metric, c.policy_forgetting)
         self._maps = (self._map_model(), self._map_model())
         self._low = np.array(c.action_low)
         self._high = np.array(c.action_high)
@@ -195,7 +195,7 @@ class PoincareLearner:
         if section not in (0, 1) or isinstance(section, bool):
             raise ValueError(f"section = {section!r}: expected 0 (φ = π/2) or 1 (φ = 3π/2)")
         z = np.concatenate([_vector("x", x, STATE_DIM), _vector("u", u, self.n_actions)])
-        return np.asarray(self._maps[section].predict(z))
+        return np.asarray(self._maps[section].predict(z))[:STATE_DIM]
 
     def learn(self, transition: SectionTransition) -> LearnStep:
         """Apply the paper's updates for one option, in this order, and report them.
@@ -228,18 +228,15 @@ class PoincareLearner:
         td_target = t.reward
         if not t.fell and t.x_next is not None:
             td_target += t.discount * float(self._value.predict(t.x_next)[0])
-            poincare_map.update(np.concatenate([t.x, t.u]), t.x_next)
+            target = t.x_next if c.policy_gradient == "value" else [*t.x_next, t.reward, t.discount]
+            poincare_map.update(np.concatenate([t.x, t.u]), target)
         td_error = td_target - value_here
 
         value_target = value_here + c.value_learning_rate * td_error
         self._value.update(t.x, [value_target])
 
         nominal = self._nominal_action(t.x)
-        z = np.concatenate([t.x, nominal])
-        predicted_next = poincare_map.predict(z)
-        value_gradient = np.asarray(self._value.gradient(predicted_next))
-        action_jacobian = np.asarray(poincare_map.gradient(z))[:, STATE_DIM:]
-        policy_step = c.policy_learning_rate * (value_gradient @ action_jacobian)[0]
+        policy_step = c.policy_learning_rate * self._ascent_direction(poincare_map, t.x, nominal)
         policy_target = np.clip(nominal + policy_step, self._low, self._high)
         self._policy.update(t.x, policy_target)
 
@@ -249,6 +246,31 @@ class PoincareLearner:
             policy_step=tuple(float(v) for v in policy_step),
             policy_target=tuple(float(v) for v in policy_target),
         )
+
+    def _ascent_direction(
+        self, poincare_map: RFWR, x: NDArray[np.float64], action: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """The direction eq. 19 moves the policy mean at (x, action), per action component.
+
+        ``"value"`` (the paper): ∂V/∂x at x̂ = f(x, a) times ∂f/∂u at (x, a). ``"q"``: the gradient
+        of the one-option model of the action value, Q̂(x, u) = R̂ + Γ̂·V(x̂), where the map
+        also predicts the option's discounted reward R̂ and discount Γ̂:
+        ∂R̂/∂u + Γ̂·∂V/∂x·∂x̂/∂u + V(x̂)·∂Γ̂/∂u. The paper's rule ignores how the action changes
+        the reward earned during the option (the torque cost above all), so under it a gait may
+        grow costlier at unchanged speed.
+        """
+        z = np.concatenate([x, action])
+        predicted = np.asarray(poincare_map.predict(z))
+        jacobian = np.asarray(poincare_map.gradient(z))[:, STATE_DIM:]
+        predicted_next = predicted[:STATE_DIM]
+        value_gradient = np.asarray(self._value.gradient(predicted_next))
+        state_term = (value_gradient @ jacobian[:STATE_DIM])[0]
+        if self._config.policy_gradient == "value":
+            return state_term
+        reward_slope, discount_slope = jacobian[STATE_DIM], jacobian[STATE_DIM + 1]
+        discount = predicted[STATE_DIM + 1]
+        next_value = float(self._value.predict(predicted_next)[0])
+        return reward_slope + discount * state_term + next_value * discount_slope
 
     def rf_counts(self) -> dict[str, int]:
         """Receptive fields allocated per model: ``{value, policy, map1, map2}``."""
@@ -297,11 +319,12 @@ class PoincareLearner:
         if missing:
             raise ValueError(f"learner checkpoint models lack {missing}: expected {_MODEL_NAMES}")
         value, policy, map1, map2 = (RFWR.from_bytes(models[name]) for name in _MODEL_NAMES)
+        map_shape = (STATE_DIM + self.n_actions, self._map_outputs())
         expected_shapes = {
             "value": (STATE_DIM, 1),
             "policy": (STATE_DIM, self.n_actions),
-            "map1": (STATE_DIM + self.n_actions, STATE_DIM),
-            "map2": (STATE_DIM + self.n_actions, STATE_DIM),
+            "map1": map_shape,
+            "map2": map_shape,
         }
         for name, model in zip(_MODEL_NAMES, (value, policy, map1, map2), strict=True):
             shape = (model.n_in, model.n_out)
@@ -315,25 +338,33 @@ class PoincareLearner:
     def _nominal_action(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.clip(np.asarray(self._policy.predict(x)), self._low, self._high)
 
-    def _grid_model(self, n_out: int, metric: tuple[float, ...]) -> RFWR:
+    def _grid_model(
+        self, n_out: int, metric: tuple[float, ...], forgetting: float | None = None
+    ) -> RFWR:
         c = self._config
-        model = self._rfwr(STATE_DIM, n_out, metric)
+        model = self._rfwr(STATE_DIM, n_out, metric, forgetting)
         model.add_grid(list(c.state_low), list(c.state_high), list(c.grid_counts))
         return model
 
+    def _map_outputs(self) -> int:
+        """x̂ = (d, ḋ), and with ``policy_gradient = "q"`` the option's reward and discount."""
+        return STATE_DIM if self._config.policy_gradient == "value" else STATE_DIM + 2
+
     def _map_model(self) -> RFWR:
         n_in = STATE_DIM + self.n_actions
-        model = self._rfwr(n_in, STATE_DIM, self._config.map_metric)
+        model = self._rfwr(n_in, self._map_outputs(), self._config.map_metric)
         model.add_rf(np.zeros(n_in))
         return model
 
-    def _rfwr(self, n_in: int, n_out: int, metric: tuple[float, ...]) -> RFWR:
+    def _rfwr(
+        self, n_in: int, n_out: int, metric: tuple[float, ...], forgetting: float | None = None
+    ) -> RFWR:
         c = self._config
         return RFWR(
             n_in,
             n_out,
             np.diag(metric),
-            forgetting=c.forgetting,
+            forgetting=c.forgetting if forgetting is None else forgetting,
             a_min=c.a_min,
             p0=c.p0,
             update_cutoff=c.update_cutoff,

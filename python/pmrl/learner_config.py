@@ -30,6 +30,9 @@ from pmrl._fields import coerce_fields, reject_unknown, require, setting, to_pla
 STATE_DIM = 2
 """Dimension of the learner's state x = (d, ḋ)."""
 
+POLICY_GRADIENTS = ("value", "q")
+"""Values of :attr:`LearnerConfig.policy_gradient`."""
+
 
 @dataclasses.dataclass(frozen=True)
 class LearnerConfig:
@@ -59,6 +62,11 @@ class LearnerConfig:
         "diagonal of D for both Poincaré maps over (d, ḋ, u...) [1/m², s²/m², 1/rad²...]",
     )
     forgetting: float = setting(0.999, "RFWR forgetting factor λ in (0, 1] (eq. 7)")
+    policy_forgetting: float = setting(
+        0.999,
+        "λ of the policy mean A(x) alone; below λ its recursive least squares forgets old targets "
+        "faster, so eq. 19's steps do not shrink as 1/visits",
+    )
     a_min: float = setting(
         math.exp(-0.5), "RFWR allocation threshold: new field when every activation is below it"
     )
@@ -72,6 +80,11 @@ class LearnerConfig:
         (-0.3, -0.3), "lower clip of each action u (via-point shift) [rad]; sets the action count"
     )
     action_high: tuple[float, ...] = setting((0.3, 0.3), "upper clip of each action u [rad]")
+    policy_gradient: str = setting(
+        "value",
+        "what eq. 19 climbs: 'value' (the paper: ∂V/∂x·∂f/∂u at the predicted next state) or 'q' "
+        "(∂Q̂/∂u, Q̂ = R̂ + Γ̂·V(x̂): the maps also predict the option's reward and discount)",
+    )
 
     def __post_init__(self) -> None:
         coerce_fields(self)
@@ -135,7 +148,9 @@ class LearnerConfig:
             )
 
     def _check_rfwr(self) -> None:
-        require(0 < self.forgetting <= 1, "forgetting", self.forgetting, "a number in (0, 1]")
+        for name in ("forgetting", "policy_forgetting"):
+            value = getattr(self, name)
+            require(0 < value <= 1, name, value, "a number in (0, 1]")
         require(0 < self.a_min < 1, "a_min", self.a_min, "a number in (0, 1)")
         require(math.isfinite(self.p0) and self.p0 > 0, "p0", self.p0, "a finite number > 0")
         require(
@@ -143,6 +158,12 @@ class LearnerConfig:
         )
 
     def _check_rates(self) -> None:
+        require(
+            self.policy_gradient in POLICY_GRADIENTS,
+            "policy_gradient",
+            self.policy_gradient,
+            f"one of {list(POLICY_GRADIENTS)}",
+        )
         for name in ("value_learning_rate", "policy_learning_rate"):
             value = getattr(self, name)
             require(math.isfinite(value) and value > 0, name, value, "a finite number > 0")

@@ -35,11 +35,29 @@ class SeedSummary:
 
     seed: int
     first_success_trial: int | None
-    """First trial that reached the limit without a fall; None if none did."""
+    """First trial that succeeded (limit, no fall, ``trial.min_speed_m_s``); None if none did."""
     final_walk_s: float | None
     """Simulated time the final greedy policy walked [s]."""
     final_success: bool
-    """The final greedy trial reached the limit without a fall, moving forward."""
+    """The final greedy trial succeeded."""
+    final_distance_m: float | None
+    """Forward hip travel of the final greedy trial [m]."""
+    final_speed_m_s: float | None
+    """Its mean forward hip speed [m/s]."""
+    best20_return: float | None
+    """Best 20-trial moving average of the exploratory return."""
+    last20_return: float | None
+    """Mean exploratory return of the last 20 trials."""
+    greedy_best20_return: float | None
+    """Best 20-trial moving average of the greedy evaluations' return."""
+    greedy_last20_return: float | None
+    """Mean greedy return within the last 20 trials."""
+    trials_to_stable: int | None
+    """First evaluated trial from which every greedy evaluation succeeds (None: final fails)."""
+    robust_walks: int
+    """Successful greedy walks of the final policy from ``trial.robust_starts`` perturbed starts."""
+    robust_median_distance_m: float | None
+    """Median forward travel of those walks [m]."""
     rf_counts: dict[str, int]
     """Receptive fields at the end: ``{value, policy, map1, map2}``."""
     wall_s: float
@@ -107,11 +125,21 @@ def train_seed(config: Config, out_dir: Path) -> SeedSummary:
     started = time.perf_counter()
     result = train(config, out_dir=out_dir, run_name=f"seed-{config.trial.seed}", progress=False)
     records = result.records
+    scores = result.scores
     return SeedSummary(
         seed=config.trial.seed,
         first_success_trial=result.first_success_trial,
         final_walk_s=result.final_walk_s,
-        final_success=bool(result.evaluations) and result.evaluations[-1].success,
+        final_success=scores.final_success,
+        final_distance_m=scores.final_distance_m,
+        final_speed_m_s=scores.final_speed_m_s,
+        best20_return=scores.best20_return,
+        last20_return=scores.last20_return,
+        greedy_best20_return=scores.greedy_best20_return,
+        greedy_last20_return=scores.greedy_last20_return,
+        trials_to_stable=scores.trials_to_stable,
+        robust_walks=scores.robust_walks,
+        robust_median_distance_m=scores.robust_median_distance_m,
         rf_counts=result.learner.rf_counts(),
         wall_s=time.perf_counter() - started,
         sim_ticks=sum(r.sim_ticks for r in records),
@@ -121,6 +149,23 @@ def train_seed(config: Config, out_dir: Path) -> SeedSummary:
     )
 
 
+_SCALAR_COLUMNS = (
+    "seed",
+    "first_success_trial",
+    "final_walk_s",
+    "final_success",
+    "final_distance_m",
+    "final_speed_m_s",
+    "best20_return",
+    "last20_return",
+    "greedy_best20_return",
+    "greedy_last20_return",
+    "trials_to_stable",
+    "robust_walks",
+    "robust_median_distance_m",
+)
+
+
 def _write_summary(out: Path, summaries: Sequence[SeedSummary]) -> None:
     with atomic_open(out / SUMMARY_JSON, "w") as file:
         json.dump([s.to_dict() for s in summaries], file, indent=2)
@@ -128,12 +173,10 @@ def _write_summary(out: Path, summaries: Sequence[SeedSummary]) -> None:
     counts = ("value", "policy", "map1", "map2")
     write_csv(
         out / SUMMARY_CSV,
-        ["seed", "first_success_trial", "final_walk_s", *(f"rf_{c}" for c in counts), "wall_s"],
+        [*_SCALAR_COLUMNS, *(f"rf_{c}" for c in counts), "wall_s"],
         (
             [
-                s.seed,
-                "" if s.first_success_trial is None else s.first_success_trial,
-                "" if s.final_walk_s is None else s.final_walk_s,
+                *("" if getattr(s, c) is None else getattr(s, c) for c in _SCALAR_COLUMNS),
                 *(s.rf_counts[c] for c in counts),
                 s.wall_s,
             ]

@@ -44,11 +44,13 @@ from pmrl._core import Walker as SimulatedWalker
 from pmrl._progress import Progress
 from pmrl.config import Config, TrialConfig, load_config
 from pmrl.learner import PoincareLearner, SectionTransition
+from pmrl.learning_metrics import LearningScores, learning_scores
 from pmrl.report._files import atomic_open, write_csv
 
 CONFIG_NAME = "config.toml"
 TRIALS_NAME = "trials.csv"
 EVALUATIONS_NAME = "evaluations.csv"
+ROBUSTNESS_NAME = "robustness.csv"
 CURVE_NAME = "learning_curve.png"
 VALUE_NAME = "value_function.png"
 
@@ -104,13 +106,18 @@ class TrialRecord:
     """Simulated time from the reset to the trial's end (fall or limit) [s]."""
     steps: int
     """Touchdowns walked in the trial, the initial step's included."""
+    distance_m: float
+    """Forward hip travel from the first Poincaré section (where the first option starts) to the
+    trial's end [m]; negative when the robot went backwards."""
+    mean_speed_m_s: float
+    """``distance_m`` over the simulated time from the first section to the end [m/s]."""
     options: int
     """Options (half cycles) the learner chose; all but a last one cut by the limit learned."""
     fell: bool
     """The trial ended in a fall."""
     success: bool
-    """The trial reached its limit without a fall, the hip ahead of where the first option
-    started (the paper's successful trial)."""
+    """The trial reached its limit without a fall at a mean forward speed of at least
+    ``trial.min_speed_m_s`` (:func:`trial_succeeds`)."""
     sigma: float
     """Exploration σ of the trial [rad]."""
     rf_value: int
@@ -143,7 +150,9 @@ class TrialRecord:
 
 @dataclasses.dataclass(frozen=True)
 class Evaluation:
-    """A greedy trial (σ = 0, no learning) after training trial ``trial``."""
+    """A greedy trial (σ = 0, no learning) after training trial ``trial``, a row of
+    ``evaluations.csv``; the final policy's walks from perturbed starts (``robustness.csv``) are
+    rows of the same shape, with ``trial`` the walker's reset seed."""
 
     trial: int
     walk_s: float
@@ -151,6 +160,12 @@ class Evaluation:
     steps: int
     fell: bool
     success: bool
+    trial_return: float
+    """Accumulated reward of the greedy trial's options."""
+    distance_m: float
+    """Forward hip travel from the first section to the end [m] (as ``TrialRecord``)."""
+    mean_speed_m_s: float
+    """Mean forward hip speed from the first section to the end [m/s]."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -162,19 +177,31 @@ class TrainResult:
     evaluations: tuple[Evaluation, ...]
     run_dir: Path
     config: Config
+    robust_walks: tuple[Evaluation, ...] = ()
+    """The final policy's greedy walks from perturbed starts (``trial.robust_starts`` of them;
+    none when ``train`` was given its own walker)."""
 
     @property
     def first_success_trial(self) -> int | None:
-        """The first trial that succeeded (reached the limit without a fall), or None."""
+        """The first trial that succeeded (limit, no fall, ``trial.min_speed_m_s``), or None."""
         return next((r.trial for r in self.records if r.success), None)
+
+    @property
+    def final_evaluation(self) -> Evaluation | None:
+        """The greedy trial after the last training trial (None before the run ended)."""
+        last = self.evaluations[-1] if self.evaluations else None
+        return last if last is not None and last.trial == self.config.trial.n_trials else None
 
     @property
     def final_walk_s(self) -> float | None:
         """Simulated time the final greedy policy walked [s] (None before the last trial)."""
-        last = self.evaluations[-1] if self.evaluations else None
-        if last is None or last.trial != self.config.trial.n_trials:
-            return None
-        return last.walk_s
+        final = self.final_evaluation
+        return None if final is None else final.walk_s
+
+    @property
+    def scores(self) -> LearningScores:
+        """How well and how steadily the run learned (see :mod:`pmrl.learning_metrics`)."""
+        return learning_scores(self.records, self.evaluations, self.robust_walks)
 
     @property
     def curve_png(self) -> Path:
@@ -185,13 +212,19 @@ class TrainResult:
         """One line: when the robot first walked to the limit and how far the final policy walks."""
         limit = _limit_text(self.config.walker)
         first = self.first_success_trial
+        speed = f"≥ {self.config.trial.min_speed_m_s:g} m/s"
         head = (
-            f"walked {limit} first at trial {first}"
+            f"walked {limit} at {speed} first at trial {first}"
             if first is not None
-            else f"no {limit} walk in {len(self.records)} trials"
+            else f"no {limit} walk at {speed} in {len(self.records)} trials"
         )
-        final = self.final_walk_s
-        return head if final is None else f"{head}; the final greedy policy walks {final:.1f} s"
+        final = self.final_evaluation
+        if final is None:
+            return head
+        return (
+            f"{head}; the final greedy policy walks {final.walk_s:.1f} s, "
+            f"{final.distance_m:.2f} m ({'success' if final.success else 'no success'})"
+        )
 
 
 class TrainingInterrupted(KeyboardInterrupt):
@@ -224,12 +257,23 @@ class TrialOutcome:
     trial_return: float
     duration_s: float
     steps: int
+    distance_m: float
+    mean_speed_m_s: float
     options: int
     fell: bool
     success: bool
     sim_ticks: int
     walker_wall_s: float
     learner_wall_s: float
+
+
+def trial_succeeds(
+    *, fell: bool, timed_out: bool, mean_speed_m_s: float, min_speed_m_s: float
+) -> bool:
+    """Issue 14's success test: the trial reached its limit (``timed_out``) without a fall, at a
+    mean forward hip speed of at least ``min_speed_m_s`` over the trial. A shuffle that stays up
+    without getting anywhere is no success."""
+    return timed_out and not fell and mean_speed_m_s >= min_speed_m_s
 
 
 def run_trial(
@@ -239,12 +283,14 @@ def run_trial(
     seed: int,
     sigma: float = 0.0,
     rng: np.random.Generator | None = None,
+    min_speed_m_s: float = 0.0,
 ) -> TrialOutcome:
     """Walk one trial from ``walker.reset(seed)`` until a fall or the walker's limit.
 
     With a generator ``rng`` the trial trains: actions ``learner.act(x, sigma, rng)`` and a
     ``learner.learn`` after every option that reached a section or fell. Without one it
-    evaluates: greedy actions, no learning, no random numbers drawn.
+    evaluates: greedy actions, no learning, no random numbers drawn. The outcome's ``success``
+    is :func:`trial_succeeds` with ``min_speed_m_s`` (the run's ``trial.min_speed_m_s``).
     """
     walker_s = learner_s = 0.0
     start = time.perf_counter()
@@ -278,14 +324,23 @@ def run_trial(
         trial_return += last.reward
         options += 1
         here = last
-    forward = last.hip_position[0] > first.hip_position[0]
+    distance = last.hip_position[0] - first.hip_position[0]
+    walked_s = last.time - first.time
+    speed = distance / walked_s if walked_s > 0 else 0.0
     return TrialOutcome(
         trial_return=trial_return,
         duration_s=last.time,
         steps=last.steps,
+        distance_m=distance,
+        mean_speed_m_s=speed,
         options=options,
         fell=last.fell,
-        success=last.timed_out and not last.fell and forward,
+        success=trial_succeeds(
+            fell=last.fell,
+            timed_out=last.timed_out,
+            mean_speed_m_s=speed,
+            min_speed_m_s=min_speed_m_s,
+        ),
         sim_ticks=ticks,
         walker_wall_s=walker_s,
         learner_wall_s=learner_s,
@@ -311,6 +366,7 @@ def train(
     the walker table in the saved and returned configuration.
     Ctrl-C raises :class:`TrainingInterrupted` once the last complete trial is saved.
     """
+    simulated = walker is None
     if resume is not None:
         run_dir = Path(resume)
         state = _checkpoint.load(run_dir)
@@ -347,7 +403,14 @@ def train(
                 started = time.perf_counter()
                 sigma = config.schedule(trial)
                 seed = reset_seed(limits.seed, trial)
-                outcome = run_trial(walker, learner, seed=seed, sigma=sigma, rng=rng)
+                outcome = run_trial(
+                    walker,
+                    learner,
+                    seed=seed,
+                    sigma=sigma,
+                    rng=rng,
+                    min_speed_m_s=limits.min_speed_m_s,
+                )
                 if _evaluates_after(trial, limits):
                     evaluations.append(_evaluate(walker, learner, limits, trial))
                 counts = learner.rf_counts()
@@ -381,6 +444,12 @@ def train(
         if bar is not None:
             bar.close()
 
+    robust = _robust_walks(config, learner) if simulated else []
+    write_csv(
+        run_dir / ROBUSTNESS_NAME,
+        _evaluation_header(),
+        ([_csv_value(v) for v in dataclasses.astuple(e)] for e in robust),
+    )
     _write_figures(run_dir, learner)
     return TrainResult(
         learner=learner,
@@ -388,7 +457,44 @@ def train(
         evaluations=tuple(evaluations),
         run_dir=run_dir,
         config=config,
+        robust_walks=tuple(robust),
     )
+
+
+def _robust_walks(config: Config, learner: PoincareLearner) -> list[Evaluation]:
+    """The final policy's greedy walks from ``trial.robust_starts`` perturbed starts: walker reset
+    seeds 0, 1, …, the same for every run, with the trial table's start noise."""
+    limits = config.trial
+    if limits.robust_starts == 0:
+        return []
+    noisy = SimulatedWalker(
+        config={
+            **config.walker,
+            "initial_angle_noise_rad": limits.robust_angle_noise_rad,
+            "initial_velocity_noise_m_s": limits.robust_velocity_noise_m_s,
+        }
+    )
+    return [
+        _evaluation(k, run_trial(noisy, learner, seed=k, min_speed_m_s=limits.min_speed_m_s))
+        for k in range(limits.robust_starts)
+    ]
+
+
+def _evaluation(trial: int, outcome: TrialOutcome) -> Evaluation:
+    return Evaluation(
+        trial=trial,
+        walk_s=outcome.duration_s,
+        steps=outcome.steps,
+        fell=outcome.fell,
+        success=outcome.success,
+        trial_return=outcome.trial_return,
+        distance_m=outcome.distance_m,
+        mean_speed_m_s=outcome.mean_speed_m_s,
+    )
+
+
+def _evaluation_header() -> list[str]:
+    return [f.name for f in dataclasses.fields(Evaluation)]
 
 
 def _write_figures(run_dir: Path, learner: PoincareLearner) -> None:
@@ -413,14 +519,8 @@ def _evaluate(
     walker: Walker, learner: PoincareLearner, limits: TrialConfig, trial: int
 ) -> Evaluation:
     seed = reset_seed(limits.seed, trial, evaluation=True)
-    outcome = run_trial(walker, learner, seed=seed)
-    return Evaluation(
-        trial=trial,
-        walk_s=outcome.duration_s,
-        steps=outcome.steps,
-        fell=outcome.fell,
-        success=outcome.success,
-    )
+    outcome = run_trial(walker, learner, seed=seed, min_speed_m_s=limits.min_speed_m_s)
+    return _evaluation(trial, outcome)
 
 
 def _evaluates_after(trial: int, limits: TrialConfig) -> bool:
@@ -439,7 +539,7 @@ def _save(
     """Checkpoint after ``len(records)`` complete trials, and the evaluations table beside it."""
     write_csv(
         run_dir / EVALUATIONS_NAME,
-        [f.name for f in dataclasses.fields(Evaluation)],
+        _evaluation_header(),
         ([_csv_value(v) for v in dataclasses.astuple(e)] for e in evaluations),
     )
     _checkpoint.save(
