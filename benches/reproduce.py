@@ -1,12 +1,14 @@
 """The paper's result, measured: u ≡ 0 falls; `pmrl reproduce` over seeds; where the time goes.
 
-Run: python benches/reproduce.py [--preset sim] [--seeds 10] [--trials N] [--jobs 2] [--out DIR]
-[--profile-trials 20]. Three parts:
+Run: python benches/reproduce.py [--preset sim] [--seeds 10 | --seeds 20-39] [--trials N]
+[--jobs 2] [--out DIR] [--profile-trials 20]. Three parts:
 
 1. u ≡ 0 (the nominal pattern, no learning) on a few walker resets: how long the robot walks.
-2. :func:`pmrl.reproduce` over the seeds, timed on the wall clock; the per-seed table, and from
-   the runs' time accounting the simulation ticks per second inside the walker and over the
-   whole run, and the share of wall time outside the walker.
+2. :func:`pmrl.reproduce` over the seeds, timed on the wall clock; the per-seed table (issue 14's
+   columns: first success, trials to a stable greedy policy, best and last 20-trial returns of
+   the exploratory and the greedy trials, the final greedy walk, its robustness) and the targets
+   met, and from the runs' time accounting the simulation ticks per second inside the walker and
+   over the whole run, and the share of wall time outside the walker.
 3. cProfile of ``--profile-trials`` training trials in one process (after as many unprofiled
    ones): the time in Rust (calls into ``pmrl._core``: the walker and the RFWR models) against
    the time in Python (everything else, the profiler's own overhead included).
@@ -21,6 +23,7 @@ import cProfile
 import json
 import os
 import pstats
+import statistics
 import time
 from pathlib import Path
 from typing import Any
@@ -70,10 +73,70 @@ def rust_share(config: pmrl.Config, trials: int) -> dict[str, float]:
     return {"profiled_wall_s": wall, "rust_s": rust, "python_share": 1 - rust / total}
 
 
+def _seed_range(text: str) -> list[int]:
+    first, _, last = text.partition("-")
+    if not last:
+        return list(range(int(first)))
+    return list(range(int(first), int(last) + 1))
+
+
+_COLUMNS = (
+    ("seed", "seed", "{}"),
+    ("first", "first_success_trial", "{}"),
+    ("stable", "trials_to_stable", "{}"),
+    ("best20", "best20_return", "{:.2f}"),
+    ("last20", "last20_return", "{:.2f}"),
+    ("g.best20", "greedy_best20_return", "{:.2f}"),
+    ("g.last20", "greedy_last20_return", "{:.2f}"),
+    ("final m", "final_distance_m", "{:.2f}"),
+    ("m/s", "final_speed_m_s", "{:.3f}"),
+    ("ok", "final_success", "{}"),
+    ("robust", "robust_walks", "{}/20"),
+    ("rob. m", "robust_median_distance_m", "{:.2f}"),
+)
+
+
+def seed_table(summaries: list[pmrl.SeedSummary]) -> str:
+    """The per-seed table of issue 14 as Markdown."""
+    lines = [
+        "| " + " | ".join(name for name, _, _ in _COLUMNS) + " |",
+        "|" + "---|" * len(_COLUMNS),
+    ]
+    for s in summaries:
+        row = s.to_dict()
+        cells = ("—" if row[key] is None else form.format(row[key]) for _, key, form in _COLUMNS)
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def target_summary(summaries: list[pmrl.SeedSummary], first_within: int) -> dict[str, Any]:
+    """How many seeds meet each of issue 14's targets."""
+    last = [s.last20_return or 0.0 for s in summaries]
+    median = statistics.median(last)
+    return {
+        "seeds": len(summaries),
+        f"first_success_within_{first_within}": sum(
+            s.first_success_trial is not None and s.first_success_trial <= first_within
+            for s in summaries
+        ),
+        "no_decline_last20_ge_0.9_best20": sum(
+            s.last20_return is not None
+            and s.best20_return is not None
+            and s.last20_return >= 0.9 * s.best20_return
+            for s in summaries
+        ),
+        "worst_over_median_last20": min(last) / median if median > 0 else None,
+        "robust_walks_ge_18": sum(s.robust_walks >= 18 for s in summaries),
+        "final_success": sum(s.final_success for s in summaries),
+    }
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--preset", default="sim", choices=pmrl.PRESETS)
-    parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument(
+        "--seeds", type=_seed_range, default="10", help="a count N (seeds 0..N-1) or a range A-B"
+    )
     parser.add_argument("--trials", type=int, help="trials per seed (default: the preset's)")
     parser.add_argument("--jobs", type=int, default=os.cpu_count())
     parser.add_argument("--out", default="runs/bench-reproduce")
@@ -89,16 +152,11 @@ def main() -> None:
     print("u ≡ 0 walks:", ", ".join(walks))
 
     started = time.perf_counter()
-    summaries = pmrl.reproduce(config, list(range(args.seeds)), out, jobs=args.jobs)
+    summaries = pmrl.reproduce(config, args.seeds, out, jobs=args.jobs)
     wall = time.perf_counter() - started
-
-    print(f"{'seed':>4} {'first':>6} {'final [s]':>9} {'V':>4} {'A':>4} {'f1':>5} {'f2':>5} wall")
-    for s in summaries:
-        c = s.rf_counts
-        print(
-            f"{s.seed:>4} {s.first_success_trial or '-':>6} {s.final_walk_s or 0:>9.1f} "
-            f"{c['value']:>4} {c['policy']:>4} {c['map1']:>5} {c['map2']:>5} {s.wall_s:>6.1f}"
-        )
+    print(seed_table(summaries))
+    targets = target_summary(summaries, first_within=config.trial.n_trials // 2)
+    print(targets)
     ticks = sum(s.sim_ticks for s in summaries)
     walker_s = sum(s.walker_wall_s for s in summaries)
     learner_s = sum(s.learner_wall_s for s in summaries)
@@ -108,6 +166,7 @@ def main() -> None:
     numbers = {
         "preset": args.preset,
         "seeds": args.seeds,
+        "targets": targets,
         "trials": config.trial.n_trials,
         "jobs": args.jobs,
         "wall_s": wall,

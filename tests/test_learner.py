@@ -293,9 +293,9 @@ def test_policy_step_is_eq_19_on_a_linear_map_and_a_quadratic_value() -> None:
 
 
 def test_q_policy_step_is_the_gradient_of_the_one_option_action_value() -> None:
-    """``policy_gradient = "q"``: the maps also learn the option's reward R(x, u) and discount
-    Γ(x, u); with all three linear (one wide field) and V ≈ a quadratic, the step must be
-    α·(∂R/∂u + Γ̂·∇V(x̂)·B + V(x̂)·∂Γ/∂u), the gradient of Q̂ = R̂ + Γ̂·V(x̂)."""
+    """``policy_gradient = "q"``: an outcome model learns the option's reward R(x, u) and
+    discount Γ(x, u); with the map and both linear (one wide field) and V ≈ a quadratic, the step
+    must be α·(∂R/∂u + Γ̂·∇V(x̂)·B + V(x̂)·∂Γ/∂u), the gradient of Q̂ = R̂ + Γ̂·V(x̂)."""
     config = replace(LearnerConfig(), map_metric=(0.01, 0.01, 0.01, 0.01), policy_gradient="q")
     learner = PoincareLearner(config)
     m, b, c = np.array([[0.5, 0.1], [-0.8, 0.6]]), np.array([[0.1, -0.04], [0.6, 1.1]]), PLANT_C
@@ -312,7 +312,9 @@ def test_q_policy_step_is_the_gradient_of_the_one_option_action_value() -> None:
         rng.uniform(-0.3, 0.3, size=(3000, 2)),
         strict=True,
     ):
-        learner.poincare_maps[0].update(np.concatenate([x, u]), option(x, u))
+        z = np.concatenate([x, u])
+        learner.poincare_maps[0].update(z, option(x, u)[:2])
+        learner.outcome_models[0].update(z, option(x, u)[2:])
     for x in rng.uniform([-0.2, -1.0], [0.2, 1.0], size=(30000, 2)):
         learner.value_model.update(x, [quadratic_value(x)])
 

@@ -26,6 +26,8 @@ CHECKPOINT_FORMAT = 1
 """Version of the dict written by :meth:`PoincareLearner.to_dict`; other versions are refused."""
 
 _MODEL_NAMES = ("value", "policy", "map1", "map2")
+_OUTCOME_NAMES = ("outcome1", "outcome2")
+"""Extra models of ``policy_gradient = "q"``: each section's option reward R and discount Γ."""
 
 
 def _vector(name: str, value: ArrayLike, length: int) -> NDArray[np.float64]:
@@ -51,7 +53,9 @@ class SectionTransition:
     that reached the next section when the trial's limit ended the trial there: a truncation, so
     the learner still bootstraps from ``V(x_next)`` and still trains the map. A walker that stops
     mid-option on a time limit must not report that partial option as a transition. A transition
-    that is both ``fell`` and ``timed_out`` is treated as a fall.
+    that is both ``fell`` and ``timed_out`` is treated as a fall. ``torque_cost`` is the option's
+    undiscounted torque term of the reward (≤ 0, eq. 12), used only by ``policy_gradient =
+    "value_cost"``.
     """
 
     x: NDArray[np.float64]
@@ -62,6 +66,7 @@ class SectionTransition:
     x_next: NDArray[np.float64] | None
     fell: bool
     timed_out: bool
+    torque_cost: float
 
     def __init__(
         self,
@@ -73,6 +78,7 @@ class SectionTransition:
         x_next: ArrayLike | None,
         fell: bool,
         timed_out: bool = False,
+        torque_cost: float = 0.0,
     ) -> None:
         if section not in (0, 1) or isinstance(section, bool):
             raise ValueError(f"section = {section!r}: expected 0 (φ = π/2) or 1 (φ = 3π/2)")
@@ -82,8 +88,9 @@ class SectionTransition:
         for name, flag in (("fell", fell), ("timed_out", timed_out)):
             if not isinstance(flag, (bool, np.bool_)):
                 raise TypeError(f"{name} = {flag!r}: expected a bool")
-        if not math.isfinite(reward):
-            raise ValueError(f"reward = {reward!r}: expected a finite number")
+        for name, number in (("reward", reward), ("torque_cost", torque_cost)):
+            if not math.isfinite(number):
+                raise ValueError(f"{name} = {number!r}: expected a finite number")
         if not (math.isfinite(discount) and 0 < discount <= 1):
             raise ValueError(f"discount = {discount!r}: expected γ^(t_T − t) in (0, 1]")
         if x_next is None and not fell:
@@ -97,6 +104,7 @@ class SectionTransition:
             "x_next": None if x_next is None else _vector("x_next", x_next, STATE_DIM),
             "fell": bool(fell),
             "timed_out": bool(timed_out),
+            "torque_cost": float(torque_cost),
         }
         for name, value in fields.items():
             object.__setattr__(self, name, value)
@@ -137,7 +145,9 @@ class PoincareLearner:
         c = self._config
         self._value = self._grid_model(1, c.value_metric)
         self._policy = self._grid_model(c.n_actions, c.policy_metric, c.policy_forgetting)
-        self._maps = (self._map_model(), self._map_model())
+        self._maps = (self._map_model(STATE_DIM), self._map_model(STATE_DIM))
+        outputs = {"value": 0, "value_cost": 1, "q": 2}[c.policy_gradient]
+        self._outcomes = (self._map_model(outputs), self._map_model(outputs)) if outputs else ()
         self._low = np.array(c.action_low)
         self._high = np.array(c.action_high)
 
@@ -165,6 +175,12 @@ class PoincareLearner:
     def poincare_maps(self) -> tuple[RFWR, RFWR]:
         """(f₁, f₂): f₁ maps (x, u) at φ = π/2 to x at 3π/2, f₂ from 3π/2 to π/2 (shared)."""
         return self._maps
+
+    @property
+    def outcome_models(self) -> tuple[RFWR, ...]:
+        """With ``policy_gradient = "q"``: per section, the model of the option's discounted reward
+        R and discount Γ (0 after a fall) over (x, u) (shared); empty otherwise."""
+        return self._outcomes
 
     def value(self, x: ArrayLike) -> float:
         """V(x), the learned value of the section state x = (d [m], ḋ [m/s])."""
@@ -195,7 +211,7 @@ class PoincareLearner:
         if section not in (0, 1) or isinstance(section, bool):
             raise ValueError(f"section = {section!r}: expected 0 (φ = π/2) or 1 (φ = 3π/2)")
         z = np.concatenate([_vector("x", x, STATE_DIM), _vector("u", u, self.n_actions)])
-        return np.asarray(self._maps[section].predict(z))[:STATE_DIM]
+        return np.asarray(self._maps[section].predict(z))
 
     def learn(self, transition: SectionTransition) -> LearnStep:
         """Apply the paper's updates for one option, in this order, and report them.
@@ -226,17 +242,23 @@ class PoincareLearner:
 
         value_here = float(self._value.predict(t.x)[0])
         td_target = t.reward
+        z = np.concatenate([t.x, t.u])
         if not t.fell and t.x_next is not None:
             td_target += t.discount * float(self._value.predict(t.x_next)[0])
-            target = t.x_next if c.policy_gradient == "value" else [*t.x_next, t.reward, t.discount]
-            poincare_map.update(np.concatenate([t.x, t.u]), target)
+            poincare_map.update(z, t.x_next)
+        if c.policy_gradient == "q":
+            # A fall ends the option with its penalty in the reward and nothing to bootstrap
+            # from: Γ = 0, so Q̂ = R̂ + Γ̂·V(x̂) learns what falling costs.
+            self._outcomes[t.section].update(z, [t.reward, 0.0 if t.fell else t.discount])
+        elif c.policy_gradient == "value_cost" and not t.fell:
+            self._outcomes[t.section].update(z, [t.torque_cost])
         td_error = td_target - value_here
 
         value_target = value_here + c.value_learning_rate * td_error
         self._value.update(t.x, [value_target])
 
         nominal = self._nominal_action(t.x)
-        policy_step = c.policy_learning_rate * self._ascent_direction(poincare_map, t.x, nominal)
+        policy_step = c.policy_learning_rate * self._ascent_direction(t.section, t.x, nominal)
         policy_target = np.clip(nominal + policy_step, self._low, self._high)
         self._policy.update(t.x, policy_target)
 
@@ -248,27 +270,30 @@ class PoincareLearner:
         )
 
     def _ascent_direction(
-        self, poincare_map: RFWR, x: NDArray[np.float64], action: NDArray[np.float64]
+        self, section: int, x: NDArray[np.float64], action: NDArray[np.float64]
     ) -> NDArray[np.float64]:
         """The direction eq. 19 moves the policy mean at (x, action), per action component.
 
         ``"value"`` (the paper): ∂V/∂x at x̂ = f(x, a) times ∂f/∂u at (x, a). ``"q"``: the gradient
-        of the one-option model of the action value, Q̂(x, u) = R̂ + Γ̂·V(x̂), where the map
-        also predicts the option's discounted reward R̂ and discount Γ̂:
-        ∂R̂/∂u + Γ̂·∂V/∂x·∂x̂/∂u + V(x̂)·∂Γ̂/∂u. The paper's rule ignores how the action changes
-        the reward earned during the option (the torque cost above all), so under it a gait may
-        grow costlier at unchanged speed.
+        of the one-option model of the action value, Q̂(x, u) = R̂ + Γ̂·V(x̂), with the section's
+        outcome model predicting the option's discounted reward R̂ and discount Γ̂ (0 after a
+        fall): ∂R̂/∂u + Γ̂·∂V/∂x·∂x̂/∂u + V(x̂)·∂Γ̂/∂u. The paper's rule ignores how the action
+        changes the reward earned during the option (the torque cost above all) and the risk of
+        falling within it, so under it a gait may grow costlier at unchanged speed.
         """
+        poincare_map = self._maps[section]
         z = np.concatenate([x, action])
-        predicted = np.asarray(poincare_map.predict(z))
-        jacobian = np.asarray(poincare_map.gradient(z))[:, STATE_DIM:]
-        predicted_next = predicted[:STATE_DIM]
+        predicted_next = poincare_map.predict(z)
         value_gradient = np.asarray(self._value.gradient(predicted_next))
-        state_term = (value_gradient @ jacobian[:STATE_DIM])[0]
-        if self._config.policy_gradient == "value":
+        action_jacobian = np.asarray(poincare_map.gradient(z))[:, STATE_DIM:]
+        state_term = (value_gradient @ action_jacobian)[0]
+        if not self._outcomes:
             return state_term
-        reward_slope, discount_slope = jacobian[STATE_DIM], jacobian[STATE_DIM + 1]
-        discount = predicted[STATE_DIM + 1]
+        outcome = self._outcomes[section]
+        if self._config.policy_gradient == "value_cost":
+            return state_term + np.asarray(outcome.gradient(z))[0, STATE_DIM:]
+        reward, discount = np.asarray(outcome.predict(z))
+        reward_slope, discount_slope = np.asarray(outcome.gradient(z))[:, STATE_DIM:]
         next_value = float(self._value.predict(predicted_next)[0])
         return reward_slope + discount * state_term + next_value * discount_slope
 
@@ -281,12 +306,13 @@ class PoincareLearner:
     def to_dict(self) -> dict[str, Any]:
         """Checkpoint state: the config and each model's bytes; :meth:`from_dict` restores it
         bit-identically."""
+        names = (*_MODEL_NAMES, *_OUTCOME_NAMES[: len(self._outcomes)])
         return {
             "format": CHECKPOINT_FORMAT,
             "config": self._config.to_dict(),
             "models": {
                 name: bytes(model.to_bytes())
-                for name, model in zip(_MODEL_NAMES, self._models(), strict=True)
+                for name, model in zip(names, (*self._models(), *self._outcomes), strict=True)
             },
         }
 
@@ -315,25 +341,30 @@ class PoincareLearner:
         return (self._value, self._policy, self._maps[0], self._maps[1])
 
     def _restore_models(self, models: dict[str, bytes]) -> None:
-        missing = [name for name in _MODEL_NAMES if name not in models]
+        names = (*_MODEL_NAMES, *_OUTCOME_NAMES[: len(self._outcomes)])
+        missing = [name for name in names if name not in models]
         if missing:
-            raise ValueError(f"learner checkpoint models lack {missing}: expected {_MODEL_NAMES}")
-        value, policy, map1, map2 = (RFWR.from_bytes(models[name]) for name in _MODEL_NAMES)
-        map_shape = (STATE_DIM + self.n_actions, self._map_outputs())
+            raise ValueError(f"learner checkpoint models lack {missing}: expected {names}")
+        restored = {name: RFWR.from_bytes(models[name]) for name in names}
+        z_dim = STATE_DIM + self.n_actions
         expected_shapes = {
             "value": (STATE_DIM, 1),
             "policy": (STATE_DIM, self.n_actions),
-            "map1": map_shape,
-            "map2": map_shape,
+            "map1": (z_dim, STATE_DIM),
+            "map2": (z_dim, STATE_DIM),
+            "outcome1": (z_dim, self._outcomes[0].n_out if self._outcomes else 0),
+            "outcome2": (z_dim, self._outcomes[0].n_out if self._outcomes else 0),
         }
-        for name, model in zip(_MODEL_NAMES, (value, policy, map1, map2), strict=True):
+        for name, model in restored.items():
             shape = (model.n_in, model.n_out)
             if shape != expected_shapes[name]:
                 raise ValueError(
                     f"learner checkpoint model {name} maps {shape[0]} -> {shape[1]}: expected "
                     f"{expected_shapes[name][0]} -> {expected_shapes[name][1]} for this config"
                 )
-        self._value, self._policy, self._maps = value, policy, (map1, map2)
+        self._value, self._policy = restored["value"], restored["policy"]
+        self._maps = (restored["map1"], restored["map2"])
+        self._outcomes = tuple(restored[name] for name in names[len(_MODEL_NAMES) :])
 
     def _nominal_action(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.clip(np.asarray(self._policy.predict(x)), self._low, self._high)
@@ -346,13 +377,11 @@ class PoincareLearner:
         model.add_grid(list(c.state_low), list(c.state_high), list(c.grid_counts))
         return model
 
-    def _map_outputs(self) -> int:
-        """x̂ = (d, ḋ), and with ``policy_gradient = "q"`` the option's reward and discount."""
-        return STATE_DIM if self._config.policy_gradient == "value" else STATE_DIM + 2
-
-    def _map_model(self) -> RFWR:
+    def _map_model(self, n_out: int) -> RFWR:
+        """A model over (x, u) from one field at the origin: a Poincaré map (n_out = 2, x̂) or an
+        outcome model (n_out = 2, the option's R and Γ)."""
         n_in = STATE_DIM + self.n_actions
-        model = self._rfwr(n_in, self._map_outputs(), self._config.map_metric)
+        model = self._rfwr(n_in, n_out, self._config.map_metric)
         model.add_rf(np.zeros(n_in))
         return model
 

@@ -30,7 +30,7 @@ from pmrl._fields import coerce_fields, reject_unknown, require, setting, to_pla
 STATE_DIM = 2
 """Dimension of the learner's state x = (d, ḋ)."""
 
-POLICY_GRADIENTS = ("value", "q")
+POLICY_GRADIENTS = ("value", "value_cost", "q")
 """Values of :attr:`LearnerConfig.policy_gradient`."""
 
 
@@ -82,8 +82,9 @@ class LearnerConfig:
     action_high: tuple[float, ...] = setting((0.3, 0.3), "upper clip of each action u [rad]")
     policy_gradient: str = setting(
         "value",
-        "what eq. 19 climbs: 'value' (the paper: ∂V/∂x·∂f/∂u at the predicted next state) or 'q' "
-        "(∂Q̂/∂u, Q̂ = R̂ + Γ̂·V(x̂): the maps also predict the option's reward and discount)",
+        "what eq. 19 climbs: 'value' (the paper: ∂V/∂x·∂f/∂u at the predicted next state), "
+        "'value_cost' (plus ∂Ĉ/∂u, Ĉ a model of the option's torque cost) or 'q' (∂Q̂/∂u, "
+        "Q̂ = R̂ + Γ̂·V(x̂) from a model of the option's reward and discount)",
     )
 
     def __post_init__(self) -> None:

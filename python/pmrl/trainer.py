@@ -317,6 +317,7 @@ def run_trial(
                     x_next=None if last.fell else last.x,
                     fell=last.fell,
                     timed_out=last.timed_out,
+                    torque_cost=_torque_cost(here, last),
                 )
             )
         learner_s += (middle - start) + (time.perf_counter() - end)
@@ -345,6 +346,13 @@ def run_trial(
         walker_wall_s=walker_s,
         learner_wall_s=learner_s,
     )
+
+
+def _torque_cost(here: SectionResult, last: SectionResult) -> float:
+    # STUDY ONLY: velocity_cost reward minus the distance term; replaced by the walker's term.
+    if last.fell:
+        return 0.0
+    return last.reward - (last.hip_position[0] - here.hip_position[0])
 
 
 def train(
