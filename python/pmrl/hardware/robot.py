@@ -153,7 +153,9 @@ class Robot(abc.ABC):
 
 
 class NetworkRobot(Robot):
-    """A robot behind the wire protocol at ``url`` (``udp://HOST:PORT`` or ``serial://...``).
+    """A robot behind the wire protocol at ``url`` (``udp://HOST:PORT`` or ``serial://...``), or
+    over an already open :class:`~pmrl.hardware.transport.Transport` (used for one connection:
+    :meth:`disconnect` closes it).
 
     ``limits`` are enforced on every read and send; ``watchdog`` judges the sensor stream;
     ``command_timeout_s`` and ``retries`` bound the wait for each ACK (UDP may lose frames).
@@ -162,7 +164,7 @@ class NetworkRobot(Robot):
 
     def __init__(
         self,
-        url: str,
+        url: str | Transport,
         *,
         limits: RobotLimits | None = None,
         watchdog: SensorWatchdog | None = None,
@@ -173,7 +175,8 @@ class NetworkRobot(Robot):
             raise ValueError(f"command_timeout_s = {command_timeout_s!r}: expected > 0 s")
         if retries < 1:
             raise ValueError(f"retries = {retries!r}: expected >= 1")
-        self.url = url
+        self.url = url if isinstance(url, str) else f"<{type(url).__name__}>"
+        self._given_transport = None if isinstance(url, str) else url
         self.limits = limits if limits is not None else RobotLimits()
         self.watchdog = watchdog if watchdog is not None else SensorWatchdog()
         self.command_timeout_s = command_timeout_s
@@ -218,7 +221,8 @@ class NetworkRobot(Robot):
     def connect(self) -> None:
         if self._transport is not None:
             return
-        self._transport = open_transport(self.url)
+        given, self._given_transport = self._given_transport, None
+        self._transport = open_transport(self.url) if given is None else given
         try:
             self._command(MessageType.HELLO)
         except RobotError as error:

@@ -152,9 +152,11 @@ class SimRobot:
                 wake = min(wake, self.last_command_s + self.config.watchdog_s)
             data = self.link.recv(max(0.0, min(wake - time.monotonic(), 0.1)))
             if data is not None:
-                self._handle(data, time.monotonic())
+                self.handle(data, time.monotonic())
 
-    def _handle(self, data: bytes, now: float) -> None:
+    def handle(self, data: bytes, now: float) -> None:
+        """Acts on one received frame at host-monotonic time ``now``, s (:meth:`serve` calls it
+        for each arrival; an in-process link may call it directly)."""
         message = self.decoder.decode(data)
         if message is not None:
             self.link.transport.confirm_peer()
