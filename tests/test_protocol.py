@@ -3,6 +3,8 @@ here from docs/protocol.md), every rejection reason counted, and fuzzing with hy
 
 from __future__ import annotations
 
+import hashlib
+import hmac
 import math
 import struct
 import zlib
@@ -34,45 +36,58 @@ SENSOR = SensorFrame(
     joint_angles=(0.1, 0.2, -0.3, 0.4), joint_velocities=(1.5, -2.5, 3.5, -4.5),
     foot_contact=(True, False), hip_position=(0.25, 0.52), hip_velocity=(0.6, -0.01),
     applied_torques=(1.0, -2.0, 0.5, 0.0), command_seq=41,
-    status=RobotStatus.ARMED | RobotStatus.WATCHDOG_TRIPPED,
+    status=RobotStatus.ARMED | RobotStatus.WATCHDOG_TRIPPED, epoch=40,
+    session=0x0123_4567_89AB_CDEF,
 )
+KEY = b"0123456789abcdef-a-test-key"
 MESSAGES = [
     SENSOR,
     TorqueCommand(8, 999, (0.5, -1.25, 2.0, -3.0), TorqueFlags.CLIPPED),
     *(ControlCommand(kind, 9 + i, 1000 + i) for i, kind in enumerate(
         [MessageType.ARM, MessageType.DISARM, MessageType.ESTOP, MessageType.RESET,
-         MessageType.HELLO])),
-    Ack(20, 5000, 9, MessageType.ARM, AckResult.REFUSED, RobotStatus.ESTOPPED),
+         MessageType.HELLO, MessageType.BYE])),
+    Ack(20, 5000, 9, MessageType.ARM, AckResult.REFUSED, RobotStatus.ESTOPPED, session=2**64 - 1),
 ]
 
 
-def frame_from_docs(kind: int, seq: int, timestamp_us: int, payload: bytes, version: int = 1):
+def frame_from_docs(
+    kind: int, seq: int, timestamp_us: int, payload: bytes, version: int = 2, session: int = 0,
+    key: bytes | None = None,
+):
     """A frame built from the documented table (independent of the module's structs)."""
-    header = b"PM" + bytes([version, kind]) + seq.to_bytes(4, "little")
-    header += timestamp_us.to_bytes(8, "little") + len(payload).to_bytes(2, "little")
-    return header + payload + zlib.crc32(header + payload).to_bytes(4, "little")
+    header = b"PM" + bytes([version, kind, 0 if key is None else 1, 0])
+    header += len(payload).to_bytes(2, "little") + session.to_bytes(8, "little")
+    header += timestamp_us.to_bytes(8, "little") + seq.to_bytes(4, "little")
+    body = header + payload
+    if key is not None:
+        body += hmac.new(key, body, hashlib.sha256).digest()[:16]
+    return body + zlib.crc32(body).to_bytes(4, "little")
 
 
 @pytest.mark.parametrize("message", MESSAGES, ids=lambda m: type(m).__name__)
-def test_every_message_round_trips(message):
-    assert decode(encode(message)) == message
+@pytest.mark.parametrize("key", [None, KEY], ids=["no key", "key"])
+def test_every_message_round_trips(message, key):
+    assert decode(encode(message, key), key=key) == message
 
 
 def test_sensor_frame_matches_the_documented_layout():
     payload = b"".join(struct.pack("<d", v) for v in (
         *SENSOR.joint_angles, *SENSOR.joint_velocities, *SENSOR.hip_position,
         *SENSOR.hip_velocity, *SENSOR.applied_torques))
-    payload += (41).to_bytes(4, "little") + bytes([0b01, 0b11])
-    assert len(payload) == 134
-    assert encode(SENSOR) == frame_from_docs(0x10, 7, 123_456, payload)
+    payload += (41).to_bytes(4, "little") + (40).to_bytes(4, "little") + bytes([0b01, 0b11])
+    assert len(payload) == 138
+    docs = frame_from_docs(0x10, 7, 123_456, payload, session=SENSOR.session)
+    assert len(docs) == 170 and encode(SENSOR) == docs
+    keyed = frame_from_docs(0x10, 7, 123_456, payload, session=SENSOR.session, key=KEY)
+    assert len(keyed) == 186 and encode(SENSOR, KEY) == keyed
 
 
 def test_torque_frame_matches_the_documented_layout():
     torques = (0.5, -1.25, 2.0, -3.0)
     payload = struct.pack("<4d", *torques) + b"\x01"
-    frame = frame_from_docs(0x20, 8, 999, payload)
-    assert len(frame) == 55
-    assert decode(frame) == TorqueCommand(8, 999, torques, TorqueFlags.CLIPPED)
+    frame = frame_from_docs(0x20, 8, 999, payload, session=77)
+    assert len(frame) == 65
+    assert decode(frame) == TorqueCommand(8, 999, torques, TorqueFlags.CLIPPED, session=77)
 
 
 def test_crc_is_the_ieee_crc32_of_the_docs():
@@ -91,8 +106,12 @@ def reject_reason(data: bytes) -> RejectReason:
 
 
 def test_version_mismatch_is_rejected_even_with_a_valid_crc():
-    frame = frame_from_docs(0x21, 1, 0, b"", version=2)
+    frame = frame_from_docs(0x21, 1, 0, b"", version=3)
     assert reject_reason(frame) is RejectReason.VERSION_MISMATCH
+    # A version-1 ARM (22 bytes, shorter than any version-2 frame) is still named for what it is.
+    version_1_arm = b"PM\x01\x21" + bytes(14)
+    version_1_arm += zlib.crc32(version_1_arm).to_bytes(4, "little")
+    assert reject_reason(version_1_arm) is RejectReason.VERSION_MISMATCH
 
 
 def test_a_changed_byte_anywhere_fails_the_crc_or_an_earlier_check():
@@ -102,7 +121,7 @@ def test_a_changed_byte_anywhere_fails_the_crc_or_an_earlier_check():
             changed = bytearray(frame)
             changed[index] ^= flip
             reason = reject_reason(bytes(changed))
-            if 3 <= index < 16 or index >= 18:
+            if index == 3 or index >= 8:
                 assert reason is RejectReason.CRC_MISMATCH, (index, flip)
 
 
@@ -168,7 +187,7 @@ def test_random_bytes_are_rejected_and_counted_never_raising(data):
 @given(st.integers(0, 0xFF), st.binary(max_size=300))
 def test_random_payloads_behind_a_valid_header_prefix_are_rejected(kind, tail):
     decoder = FrameDecoder()
-    assert decoder.decode(b"PM\x01" + bytes([kind]) + tail) is None
+    assert decoder.decode(b"PM\x02" + bytes([kind]) + tail) is None
     assert decoder.rejected_total == 1
 
 
@@ -185,3 +204,31 @@ def test_any_valid_sensor_frame_round_trips(values, seq, timestamp, left, right,
         RobotStatus(status),
     )
     assert decode(encode(frame)) == frame
+
+
+def test_the_mac_is_required_checked_and_refused_as_documented():
+    arm = ControlCommand(MessageType.ARM, 3, 0, session=5)
+    keyed, plain = encode(arm, KEY), encode(arm)
+    assert keyed == frame_from_docs(0x21, 3, 0, b"", session=5, key=KEY)
+    for data, key in [(plain, KEY), (keyed, None), (encode(arm, b"another key, 16+ bytes"), KEY)]:
+        with pytest.raises(FrameError) as error:
+            decode(data, key=key)
+        assert error.value.reason is RejectReason.BAD_MAC
+    # A forger who fixes the CRC after changing a byte still fails the MAC.
+    forged = bytearray(keyed[:-4])
+    forged[20] ^= 0x01
+    forged += zlib.crc32(forged).to_bytes(4, "little")
+    with pytest.raises(FrameError, match="MAC mismatch"):
+        decode(bytes(forged), key=KEY)
+    decoder = FrameDecoder(KEY)
+    assert decoder.decode(plain) is None and decoder.rejected == {RejectReason.BAD_MAC: 1}
+    assert "key" not in repr(decoder).replace("a key", "") and KEY.decode() not in repr(decoder)
+
+
+def test_reserved_header_bits_are_rejected():
+    frame = bytearray(frame_from_docs(0x21, 1, 0, b""))
+    for index, value in [(4, 0x02), (5, 0x01)]:
+        changed = bytearray(frame)
+        changed[index] = value
+        changed[-4:] = zlib.crc32(changed[:-4]).to_bytes(4, "little")
+        assert reject_reason(bytes(changed)) is RejectReason.BAD_HEADER

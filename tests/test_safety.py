@@ -13,19 +13,11 @@ import time
 from pathlib import Path
 
 import pytest
-from tests_support import LOCKSTEP, lockstep_robot, sample_sensor_frame, sim_robot
+from tests_support import LOCKSTEP, RawSession, lockstep_robot, sample_sensor_frame, sim_robot
 
 import pmrl
 from pmrl.hardware import HostLoop, NetworkRobot, RobotLimits, SafetyTrip, SensorWatchdog
-from pmrl.hardware.protocol import (
-    ControlCommand,
-    FrameDecoder,
-    MessageType,
-    RobotStatus,
-    SensorFrame,
-    TorqueCommand,
-    encode,
-)
+from pmrl.hardware.protocol import MessageType, RobotStatus, SensorFrame, seq_after
 from pmrl.hardware.transport import open_transport
 
 WATCHDOG_S = 0.020
@@ -43,25 +35,28 @@ def collect(link, decoder, seconds: float) -> list:
     return messages
 
 
-def watchdog_episode(link, decoder, seq: int):
+def watchdog_episode(session: RawSession):
     """ARM, one TORQUE, then silence: the frames after it, or None if the command was never
     applied (this process paused between the two sends: the robot rightly tripped first)."""
-    link.send(encode(ControlCommand(MessageType.ARM, seq, 0)))
-    link.send(encode(TorqueCommand(seq + 1, 0, ONE)))
+    session.link.send(session.frame(MessageType.ARM))
+    torque_seq = session.seq
+    session.link.send(session.frame(MessageType.TORQUE, ONE))
     stopped_at = time.monotonic()
-    frames = [(t, m) for t, m in collect(link, decoder, 0.3) if isinstance(m, SensorFrame)]
-    applied = [m for _, m in frames if m.command_seq == seq + 1 and m.applied_torques == ONE]
+    frames = [(t, m) for t, m in collect(session.link, session.decoder, 0.3)
+              if isinstance(m, SensorFrame)]
+    applied = [m for _, m in frames if m.command_seq == torque_seq and m.applied_torques == ONE]
     return (stopped_at, frames, applied[0]) if applied else None
 
 
 def test_robot_watchdog_zeroes_torques_when_commands_stop():
     timeout_s = 0.060
     with sim_robot("--hanging", "--watchdog-ms", "60") as (url, _), open_transport(url) as link:
-        decoder = FrameDecoder()
-        episodes = (watchdog_episode(link, decoder, 10 * i) for i in range(1, 4))
+        session = RawSession(link)
+        episodes = (watchdog_episode(session) for _ in range(3))
         stopped_at, frames, applied_first = next(e for e in episodes if e is not None)
     t_zero, first_zero = next(
-        (t, m) for t, m in frames if m.seq > applied_first.seq and m.applied_torques == ZERO
+        (t, m) for t, m in frames
+        if seq_after(m.seq, applied_first.seq) and m.applied_torques == ZERO
     )
     applied_last = [m for t, m in frames if t < t_zero and m.applied_torques == ONE][-1]
     assert first_zero.status == RobotStatus.WATCHDOG_TRIPPED  # disarmed, latched
@@ -87,7 +82,9 @@ HostLoop(robot, pmrl.WalkingController(), fall_detector=None).run(60_000, max_wa
 def test_killing_the_host_trips_the_robot_watchdog(tmp_path: Path):
     script = tmp_path / "host.py"
     script.write_text(HOST_SCRIPT)
-    with sim_robot("--hanging", "--watchdog-ms", "20") as (url, _):
+    # A new host may take the session over once it has been idle for 50 ms: after the robot's
+    # 20 ms watchdog has tripped, so that the observer sees the trip rather than causing it.
+    with sim_robot("--hanging", "--watchdog-ms", "20", "--session-idle-ms", "50") as (url, _):
         host = subprocess.Popen([sys.executable, str(script), url], stdout=subprocess.PIPE,
                                 text=True)
         try:
@@ -98,11 +95,18 @@ def test_killing_the_host_trips_the_robot_watchdog(tmp_path: Path):
             host.wait(timeout=10)
         finally:
             host.kill()
-        decoder = FrameDecoder()
         with open_transport(url) as link:
             tripped_at = None
-            for seq in range(1, 200):
-                link.send(encode(ControlCommand(MessageType.HELLO, seq, 0)))
+            deadline = time.monotonic() + 1.0
+            while time.monotonic() < deadline:
+                try:
+                    session = RawSession(link, wait_s=0.002)
+                except AssertionError:
+                    continue  # the killed host's session is not idle yet
+                break
+            decoder = session.decoder
+            for _ in range(1, 200):
+                link.send(session.frame(MessageType.HELLO))
                 for t, message in collect(link, decoder, 0.002):
                     status = getattr(message, "status", RobotStatus.NONE)
                     if tripped_at is None and status & RobotStatus.WATCHDOG_TRIPPED:

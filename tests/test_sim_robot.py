@@ -3,13 +3,14 @@ reset to the initial posture, lock-step ticking and every injected fault, over r
 
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 import sys
 import time
 
 import numpy as np
 import pytest
-from tests_support import LOCKSTEP, lockstep_robot, sim_robot
+from tests_support import LOCKSTEP, RawSession, lockstep_robot, sim_robot
 
 import pmrl
 from pmrl.hardware import NetworkRobot, RobotError, RobotLimits, SensorWatchdog
@@ -23,6 +24,7 @@ from pmrl.hardware.protocol import (
     SensorFrame,
     TorqueCommand,
     encode,
+    seq_after,
 )
 from pmrl.hardware.transport import open_transport
 
@@ -102,28 +104,37 @@ def test_the_robot_clips_to_its_own_limit_too():
             assert robot.read().applied_torques == (2.5, -2.5, 1.0, 0.0)
 
 
-def raw_exchange(url: str, frames: list[bytes], wait_s: float = 0.3) -> list:
-    """Sends raw frames and collects every decoded answer for ``wait_s``."""
-    decoder = FrameDecoder()
-    answers = []
+def answers(link, decoder, wait_s: float) -> list:
+    """Every decoded frame ``link`` receives in ``wait_s``."""
+    received = []
+    deadline = time.monotonic() + wait_s
+    while time.monotonic() < deadline:
+        data = link.recv(0.01)
+        if data is not None:
+            received.append(decoder.decode(data))
+    return received
+
+
+def raw_exchange(url: str, messages: list, wait_s: float = 0.3) -> list:
+    """Opens a session (seqs 0 and 1), sends ``messages`` in it with their own seqs, and
+    collects every decoded answer for ``wait_s``."""
     with open_transport(url) as link:
-        for frame in frames:
-            link.send(frame)
-        deadline = time.monotonic() + wait_s
-        while time.monotonic() < deadline:
-            data = link.recv(0.01)
-            if data is not None:
-                answers.append(decoder.decode(data))
-    return answers
+        session = RawSession(link, first_seq=0)
+        for message in messages:
+            link.send(encode(dataclasses.replace(message, session=session.id)))
+        return answers(link, session.decoder, wait_s)
 
 
 def test_the_robot_ignores_bad_frames_and_answers_good_ones():
     good = encode(ControlCommand(MessageType.HELLO, 5, 0))
     bad = [good[:-1] + bytes([good[-1] ^ 1]), good[:10], b"junk", good.replace(b"PM", b"PX", 1)]
-    with sim_robot(*LOCKSTEP) as (url, _):
-        answers = raw_exchange(url, [*bad, good])
-    acks = [a for a in answers if not isinstance(a, SensorFrame)]
-    assert len(acks) == 1 and acks[0].acked_seq == 5 and acks[0].result is AckResult.OK
+    with sim_robot(*LOCKSTEP) as (url, _), open_transport(url) as link:
+        for frame in [*bad, good]:
+            link.send(frame)
+        received = answers(link, FrameDecoder(), 0.3)
+    # An ACK opening a session, and no sensor data before the session is confirmed.
+    assert len(received) == 1 and received[0].acked_seq == 5
+    assert received[0].result is AckResult.OK and received[0].session != 0
 
 
 def test_corruption_loss_and_duplicates_are_counted_and_survived():
@@ -138,11 +149,9 @@ def test_corruption_loss_and_duplicates_are_counted_and_survived():
                 frames.append(robot.read())
                 robot.send([0.0, 0.1, 0.0, 0.1])
             rejected = dict(robot.decoder.rejected)
-            duplicates = robot.watchdog.out_of_order
-    seqs = [f.seq for f in frames]
-    assert seqs == sorted(set(seqs))
+    assert all(seq_after(b.seq, a.seq) for a, b in zip(frames, frames[1:], strict=False))
     assert rejected.get(RejectReason.CRC_MISMATCH, 0) > 20
-    assert duplicates > 0
+    assert rejected.get(RejectReason.REPLAYED, 0) > 0, "duplicates are dropped as replays"
 
 
 def test_sensor_noise_changes_readings_but_not_the_plant():
@@ -169,9 +178,8 @@ def test_latency_is_injected_on_every_sent_frame():
 def test_frames_to_the_robot_decode_as_documented():
     command = TorqueCommand(3, 10, (0.1, 0.2, 0.3, 0.4))
     with sim_robot(*LOCKSTEP) as (url, _):
-        answers = raw_exchange(url, [encode(ControlCommand(MessageType.ARM, 2, 0)),
-                                     encode(command)])
-    sensors = [a for a in answers if isinstance(a, SensorFrame)]
+        received = raw_exchange(url, [ControlCommand(MessageType.ARM, 2, 0), command])
+    sensors = [a for a in received if isinstance(a, SensorFrame)]
     assert sensors[-1].applied_torques == command.torques and sensors[-1].command_seq == 3
 
 
@@ -185,13 +193,13 @@ def test_the_cli_rejects_bad_fault_settings_by_name():
 
 
 def test_an_older_torque_frame_cannot_bring_back_old_torques():
-    arm = encode(ControlCommand(MessageType.ARM, 2, 0))
-    newer = encode(TorqueCommand(6, 0, (1.0, 1.0, 1.0, 1.0)))
-    older = encode(TorqueCommand(5, 0, (2.0, 2.0, 2.0, 2.0)))
-    after = encode(TorqueCommand(7, 0, (3.0, 3.0, 3.0, 3.0)))
+    arm = ControlCommand(MessageType.ARM, 2, 0)
+    newer = TorqueCommand(6, 0, (1.0, 1.0, 1.0, 1.0))
+    older = TorqueCommand(5, 0, (2.0, 2.0, 2.0, 2.0))
+    after = TorqueCommand(7, 0, (3.0, 3.0, 3.0, 3.0))
     with sim_robot(*LOCKSTEP) as (url, _):
-        answers = raw_exchange(url, [arm, newer, older, after])
-    sensors = [a for a in answers if isinstance(a, SensorFrame)]
+        received = raw_exchange(url, [arm, newer, older, after])
+    sensors = [a for a in received if isinstance(a, SensorFrame)]
     # One frame for ARM, one per fresh TORQUE; the older one neither applies nor ticks.
     assert [s.command_seq for s in sensors[1:]] == [6, 7]
     assert [s.applied_torques[0] for s in sensors[1:]] == [1.0, 3.0]

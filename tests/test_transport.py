@@ -70,13 +70,12 @@ def test_udp_frames_cross_the_loopback_both_ways():
     with UdpTransport("127.0.0.1", 0, listen=True) as server:
         with open_transport(server.local_url) as client:
             assert server.recv(0.0) is None
-            server.send(frame)  # no peer yet: dropped, no error
+            server.send(frame)  # no address: dropped, no error
             client.send(frame)
             assert server.recv(1.0) == frame
-            server.send(frame)  # the sender is not confirmed yet: still no peer
-            assert client.recv(0.05) is None
-            server.confirm_peer()
-            server.send(frame[:10])
+            sender = server.last_sender
+            assert sender is not None and client.last_sender is None
+            server.send(frame[:10], sender)
             assert client.recv(1.0) == frame[:10]
             assert client.recv(0.01) is None
 

@@ -5,10 +5,21 @@ from __future__ import annotations
 import contextlib
 import subprocess
 import sys
+import time
 from collections.abc import Iterator
 
 from pmrl.hardware import NetworkRobot, SensorWatchdog
-from pmrl.hardware.protocol import RobotStatus, SensorFrame
+from pmrl.hardware.protocol import (
+    NO_SESSION,
+    Ack,
+    ControlCommand,
+    FrameDecoder,
+    MessageType,
+    RobotStatus,
+    SensorFrame,
+    TorqueCommand,
+    encode,
+)
 
 SIM_ROBOT_WALL_LIMIT_S = "120"
 """Every simulated robot a test starts exits by itself after this long, whatever happens."""
@@ -50,3 +61,45 @@ def sim_robot(*args: str) -> Iterator[tuple[str, subprocess.Popen[str]]]:
     finally:
         process.kill()
         process.wait(timeout=10)
+
+
+class RawSession:
+    """A host written here from docs/protocol.md, frame by frame, on ``link`` (a client
+    transport): opens a session (HELLO with session 0, then HELLO in the session) with seqs
+    from ``first_seq`` on, and builds frames in it."""
+
+    def __init__(
+        self, link, *, key: bytes | None = None, first_seq: int = 1000, wait_s: float = 2.0
+    ) -> None:
+        self.link = link
+        self.key = key
+        self.decoder = FrameDecoder(key)
+        self.id = NO_SESSION
+        self.seq = first_seq
+        self.id = self.command(MessageType.HELLO, wait_s).session
+        self.command(MessageType.HELLO, wait_s)
+
+    def next_seq(self) -> int:
+        seq = self.seq
+        self.seq = (self.seq + 1) % 2**32
+        return seq
+
+    def frame(self, kind: MessageType, torques=None, *, seq: int | None = None) -> bytes:
+        """The next frame of ``kind`` in the session (TORQUE with ``torques``)."""
+        seq = self.next_seq() if seq is None else seq
+        if kind is MessageType.TORQUE:
+            return encode(TorqueCommand(seq, 0, tuple(torques), session=self.id), self.key)
+        return encode(ControlCommand(kind, seq, 0, session=self.id), self.key)
+
+    def command(self, kind: MessageType, wait_s: float = 2.0) -> Ack:
+        """Sends ``kind`` and returns its ACK (SENSOR frames meanwhile are dropped)."""
+        frame = self.frame(kind)
+        sent_seq = self.seq - 1
+        self.link.send(frame)
+        deadline = time.monotonic() + wait_s
+        while time.monotonic() < deadline:
+            data = self.link.recv(0.01)
+            message = None if data is None else self.decoder.decode(data)
+            if isinstance(message, Ack) and message.acked_seq == sent_seq:
+                return message
+        raise AssertionError(f"no ACK for {kind.name} seq {sent_seq}")

@@ -6,6 +6,8 @@ import argparse
 import math
 from typing import Any
 
+from pmrl.hardware.session import KEY_ENV, SESSION_IDLE_S
+
 
 def add_sim_robot_parser(commands: argparse._SubParsersAction) -> None:
     """Adds the ``sim-robot`` sub-command to ``commands``."""
@@ -14,7 +16,15 @@ def add_sim_robot_parser(commands: argparse._SubParsersAction) -> None:
         help="serve the simulated biped over the wire protocol (as robot firmware would)",
     )
     parser.add_argument("--listen", default="udp://127.0.0.1:9000",
-                        help="where to listen: udp://HOST:PORT (port 0: any free port)")
+                        help="where to listen: udp://HOST:PORT (port 0: any free port); a "
+                             "non-loopback address needs --allow-remote")
+    parser.add_argument("--allow-remote", action="store_true",
+                        help="allow a --listen address other machines can reach (warns)")
+    parser.add_argument("--key-file", metavar="FILE",
+                        help=f"shared key for HMAC-SHA256 on every frame (default: ${KEY_ENV} "
+                             "if set, else no MAC); never give a key on the command line")
+    parser.add_argument("--session-idle-ms", type=float, default=SESSION_IDLE_S * 1e3,
+                        help="a session idle this long may be taken over by a new host [ms]")
     parser.add_argument("--lockstep", action="store_true",
                         help="advance one 1 ms tick per TORQUE frame instead of per wall-clock ms")
     parser.add_argument("--watchdog-ms", type=float, default=20.0,
@@ -56,6 +66,7 @@ def run_sim_robot_command(args: argparse.Namespace) -> None:
     """Runs ``pmrl sim-robot`` with parsed ``args``; bad values exit with a message."""
     from pmrl.config import load_config
     from pmrl.hardware.faults import FaultConfig
+    from pmrl.hardware.session import load_key
     from pmrl.hardware.sim_robot import SimRobotConfig, run_sim_robot, walker_start
 
     try:
@@ -73,9 +84,11 @@ def run_sim_robot_command(args: argparse.Namespace) -> None:
             raise ValueError("--start-config needs --start PRESET")
         config = SimRobotConfig(
             lockstep=args.lockstep, watchdog_s=args.watchdog_ms / 1e3,
-            torque_limit_n_m=args.torque_limit, hanging=args.hanging, faults=faults, **start,
+            torque_limit_n_m=args.torque_limit, hanging=args.hanging, faults=faults,
+            key=load_key(args.key_file), session_idle_s=args.session_idle_ms / 1e3, **start,
         )
-        run_sim_robot(args.listen, config, max_wall_s=args.exit_after_s)
+        run_sim_robot(args.listen, config, max_wall_s=args.exit_after_s,
+                      allow_remote=args.allow_remote)
     except (ValueError, OSError) as error:
         raise SystemExit(f"pmrl sim-robot: {error}") from None
     except KeyboardInterrupt:

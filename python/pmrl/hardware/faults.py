@@ -12,7 +12,7 @@ import heapq
 import math
 import random
 
-from pmrl.hardware.transport import Transport
+from pmrl.hardware.transport import Address, Transport
 
 
 @dataclasses.dataclass(frozen=True)
@@ -60,9 +60,9 @@ class FaultyLink:
         self.random = random.Random(faults.seed)
         self.dead = False
         """Set once the link has dropped: nothing passes any more."""
-        self._queue: list[tuple[float, int, bytes]] = []
+        self._queue: list[tuple[float, int, bytes, Address | None]] = []
         self._order = 0
-        self._held: bytes | None = None
+        self._held: tuple[bytes, Address | None] | None = None
 
     def _corrupted(self, frame: bytes) -> bytes:
         if not frame or self.random.random() >= self.faults.corrupt:
@@ -72,36 +72,37 @@ class FaultyLink:
         changed[index] ^= self.random.randrange(1, 256)
         return bytes(changed)
 
-    def send(self, frame: bytes, now_s: float) -> None:
-        """Queues ``frame`` for sending after its latency, with the configured faults."""
+    def send(self, frame: bytes, now_s: float, to: Address | None = None) -> None:
+        """Queues ``frame`` for sending ``to`` an address (see :meth:`Transport.send`) after its
+        latency, with the configured faults."""
         faults = self.faults
         if self.dead or self.random.random() < faults.loss:
             return
         frame = self._corrupted(frame)
         copies = 2 if self.random.random() < faults.duplicate else 1
         if self._held is None and self.random.random() < faults.reorder:
-            self._held = frame
+            self._held = (frame, to)
             return
         for _ in range(copies):
-            self._schedule(frame, now_s)
+            self._schedule(frame, to, now_s)
         if self._held is not None:
-            self._schedule(self._held, now_s)
+            self._schedule(*self._held, now_s)
             self._held = None
 
-    def _schedule(self, frame: bytes, now_s: float) -> None:
+    def _schedule(self, frame: bytes, to: Address | None, now_s: float) -> None:
         delay = self.faults.latency_s + self.random.uniform(0.0, self.faults.jitter_s)
         if delay <= 0:
-            self.transport.send(frame)
+            self.transport.send(frame, to)
             return
         self._order += 1
-        heapq.heappush(self._queue, (now_s + delay, self._order, frame))
+        heapq.heappush(self._queue, (now_s + delay, self._order, frame, to))
 
     def flush(self, now_s: float) -> None:
         """Sends every queued frame whose time has come."""
         while self._queue and self._queue[0][0] <= now_s:
-            _, _, frame = heapq.heappop(self._queue)
+            _, _, frame, to = heapq.heappop(self._queue)
             if not self.dead:
-                self.transport.send(frame)
+                self.transport.send(frame, to)
 
     @property
     def next_due_s(self) -> float:

@@ -1,22 +1,26 @@
 """The wire protocol between the host and a robot's controller board (see ``docs/protocol.md``).
 
-Every message is one *frame*: an 18-byte header, a payload whose layout the message type fixes,
-and a CRC-32 trailer, all little-endian::
+Every message is one *frame*: a 28-byte header, a payload whose layout the message type fixes,
+an HMAC-SHA256 tag (16 bytes) when the peers share a key, and a CRC-32 trailer, little-endian::
 
-    magic "PM" | version u8 | type u8 | seq u32 | timestamp_us u64 | payload_len u16
-    | payload | crc32 u32
+    magic "PM" | version u8 | type u8 | flags u8 | reserved u8 | payload_len u16
+    | session u64 | timestamp_us u64 | seq u32 | payload | [mac 16 bytes] | crc32 u32
 
 Values are IEEE 754 binary64 in SI units (rad, rad/s, m, m/s, N·m): the host must see exactly
 the numbers the robot measured, so that a run over the wire equals the same run in simulation
 bit for bit. :func:`encode` turns a message into bytes; :func:`decode` turns bytes back or raises
 :class:`FrameError` with a :class:`RejectReason`; :class:`FrameDecoder` wraps :func:`decode` for
-a receiver, counting every rejected frame by reason and never raising.
+a receiver, counting every rejected frame by reason and never raising. Which frames belong to a
+session, and whether a seq is new, is :mod:`pmrl.hardware.session`'s job; :func:`seq_after` is
+the serial-number order (RFC 1982) both use.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import enum
+import hashlib
+import hmac
 import math
 import struct
 import zlib
@@ -26,26 +30,52 @@ from typing import Union
 MAGIC = b"PM"
 """First two bytes of every frame (0x50 0x4D)."""
 
-PROTOCOL_VERSION = 1
-"""Version written in and required of every frame; a frame of any other version is rejected."""
+PROTOCOL_VERSION = 2
+"""Version written in and required of every frame; a frame of any other version is rejected.
+Version 2 added the flags, the session id, the MAC and the SENSOR epoch (issue 15)."""
 
-HEADER = struct.Struct("<2sBBIQH")
-"""magic, version, message type, sequence number, timestamp (µs), payload length (bytes)."""
+HEADER = struct.Struct("<2sBBBBHQQI")
+"""magic, version, message type, flags, reserved (0), payload length (bytes), session id,
+timestamp (µs), sequence number: 28 bytes."""
+
+FLAG_MAC = 0x01
+"""Header flag: an HMAC-SHA256 tag follows the payload (the peers share a key)."""
+
+MAC_BYTES = 16
+"""Length of the tag: HMAC-SHA256 truncated to its first 128 bits (RFC 2104 §5)."""
 
 CRC = struct.Struct("<I")
-"""CRC-32 (IEEE 802.3, as ``zlib.crc32``) of the header and payload."""
+"""CRC-32 (IEEE 802.3, as ``zlib.crc32``) of everything before it: header, payload, tag."""
 
 MAX_PAYLOAD_BYTES = 256
 """Largest payload a frame may carry; longer frames are rejected as oversized."""
 
 MIN_FRAME_BYTES = HEADER.size + CRC.size
-"""An empty-payload frame: 22 bytes."""
+"""An empty-payload frame without a tag: 32 bytes."""
 
-MAX_FRAME_BYTES = MIN_FRAME_BYTES + MAX_PAYLOAD_BYTES
-"""The largest valid frame: 278 bytes."""
+MAX_FRAME_BYTES = MIN_FRAME_BYTES + MAX_PAYLOAD_BYTES + MAC_BYTES
+"""The largest valid frame: 304 bytes."""
 
 NO_COMMAND = 0xFFFF_FFFF
-"""``SensorFrame.command_seq`` before the robot has applied any torque command."""
+"""``SensorFrame.command_seq`` before the robot has applied any torque command (and the one seq
+a host never sends, so that it stays unambiguous)."""
+
+NO_SESSION = 0
+"""The session id of a HELLO that opens a session; the robot never gives out 0."""
+
+SEQ_MODULUS = 1 << 32
+"""Sequence numbers are u32 and wrap: they are compared in serial-number arithmetic."""
+
+
+def seq_distance(seq: int, reference: int) -> int:
+    """How far ``seq`` is after ``reference`` in serial-number arithmetic (RFC 1982 with
+    SERIAL_BITS = 32): in ``[-2**31, 2**31)``, negative if ``seq`` is before it."""
+    return (seq - reference + (SEQ_MODULUS >> 1)) % SEQ_MODULUS - (SEQ_MODULUS >> 1)
+
+
+def seq_after(seq: int, reference: int) -> bool:
+    """Whether ``seq`` comes after ``reference`` (RFC 1982 "greater than")."""
+    return seq_distance(seq, reference) > 0
 
 
 class MessageType(enum.IntEnum):
@@ -66,7 +96,11 @@ class MessageType(enum.IntEnum):
     RESET = 0x24
     """Bring the robot to its initial posture, disarmed (a simulated robot teleports)."""
     HELLO = 0x25
-    """Ask for status; the robot answers ACK and streams SENSOR frames to the sender."""
+    """With session 0: open a session (the ACK gives its id). In the session: confirm it (then
+    the robot streams SENSOR frames to the sender) or ask for status."""
+    BYE = 0x26
+    """End the session: the robot disarms and forgets its peer (the one command not answered:
+    a lost BYE ends the session by idleness instead)."""
 
 
 class RobotStatus(enum.IntFlag):
@@ -111,6 +145,22 @@ class RejectReason(enum.Enum):
     CRC_MISMATCH = "CRC mismatch"
     UNKNOWN_TYPE = "unknown message type"
     BAD_PAYLOAD = "bad payload"
+    BAD_HEADER = "bad header"
+    """Reserved header bits set."""
+    BAD_MAC = "bad MAC"
+    """A tag missing (a key is configured), unexpected (none is) or wrong."""
+    WRONG_PEER = "wrong peer"
+    """From another address or port than the session's peer (or no session is open)."""
+    WRONG_SESSION = "wrong session"
+    """A session id other than the live session's."""
+    SESSION_BUSY = "session busy"
+    """A HELLO opening a session while another is live: no ACK, no sensor data."""
+    REPLAYED = "replayed"
+    """A seq already received, or older than the replay window: a replay or a stale copy."""
+    SEQ_JUMP = "seq beyond window"
+    """A seq too far ahead of the newest received: it must not move the window."""
+    STALE_EPOCH = "stale epoch"
+    """A SENSOR frame sampled before the host's last acknowledged command (a RESET, an ARM)."""
 
 
 class FrameError(ValueError):
@@ -124,9 +174,9 @@ class FrameError(ValueError):
 _FLOATS4 = tuple[float, float, float, float]
 _FLOATS2 = tuple[float, float]
 
-SENSOR_PAYLOAD = struct.Struct("<4d4d2d2d4dIBB")
+SENSOR_PAYLOAD = struct.Struct("<4d4d2d2d4dIIBB")
 """joint angles, joint velocities, hip position, hip velocity, applied torques, command seq,
-foot contacts, status: 134 bytes."""
+epoch, foot contacts, status: 138 bytes."""
 TORQUE_PAYLOAD = struct.Struct("<4dB")
 """torques, flags: 33 bytes."""
 ACK_PAYLOAD = struct.Struct("<IBBB")
@@ -142,8 +192,10 @@ class SensorFrame:
     ``hip_position`` ``(x, y)`` m from the boom encoders (x forward, y the hip's height above the
     ground) and ``hip_velocity`` m/s; ``applied_torques`` N·m actually applied during the tick
     that ended here; ``command_seq`` the seq of the TORQUE frame those torques came from
-    (:data:`NO_COMMAND` if none); ``timestamp_us`` the robot's clock at the sample, µs.
-    ``received_s`` is the host's monotonic clock on arrival (0.0 when not received).
+    (:data:`NO_COMMAND` if none); ``timestamp_us`` the robot's clock at the sample, µs;
+    ``epoch`` the seq of the last host command other than TORQUE the robot had applied when it
+    sampled (the host drops frames older than its last acknowledged command); ``session`` the
+    session id. ``received_s`` is the host's monotonic clock on arrival (0.0 when not received).
     """
 
     seq: int
@@ -156,6 +208,8 @@ class SensorFrame:
     applied_torques: _FLOATS4
     command_seq: int
     status: RobotStatus
+    epoch: int = NO_COMMAND
+    session: int = NO_SESSION
     received_s: float = dataclasses.field(default=0.0, compare=False)
 
     @property
@@ -177,15 +231,17 @@ class TorqueCommand:
     timestamp_us: int
     torques: _FLOATS4
     flags: TorqueFlags = TorqueFlags.NONE
+    session: int = NO_SESSION
 
 
 @dataclasses.dataclass(frozen=True)
 class ControlCommand:
-    """A payload-free host command: ARM, DISARM, ESTOP, RESET or HELLO."""
+    """A payload-free host command: ARM, DISARM, ESTOP, RESET, HELLO or BYE."""
 
     kind: MessageType
     seq: int
     timestamp_us: int
+    session: int = NO_SESSION
 
 
 @dataclasses.dataclass(frozen=True)
@@ -198,12 +254,14 @@ class Ack:
     acked_kind: MessageType
     result: AckResult
     status: RobotStatus
+    session: int = NO_SESSION
 
 
 Message = Union[SensorFrame, TorqueCommand, ControlCommand, Ack]  # noqa: UP007 (runtime alias)
 
 CONTROL_KINDS = frozenset(
-    {MessageType.ARM, MessageType.DISARM, MessageType.ESTOP, MessageType.RESET, MessageType.HELLO}
+    {MessageType.ARM, MessageType.DISARM, MessageType.ESTOP, MessageType.RESET, MessageType.HELLO,
+     MessageType.BYE}
 )
 
 _U32 = 0xFFFF_FFFF
@@ -218,11 +276,26 @@ def _u32(name: str, value: int) -> int:
     return value
 
 
-def _frame(kind: MessageType, seq: int, timestamp_us: int, payload: bytes) -> bytes:
+def mac(key: bytes, covered: bytes | memoryview) -> bytes:
+    """The tag of a frame: HMAC-SHA256 under ``key`` of its header and payload, first 16 bytes."""
+    return hmac.new(key, covered, hashlib.sha256).digest()[:MAC_BYTES]
+
+
+def _frame(
+    kind: MessageType, seq: int, timestamp_us: int, session: int, payload: bytes,
+    key: bytes | None,
+) -> bytes:
     _u32("seq", seq)
     if not 0 <= timestamp_us <= _U64:
         raise ValueError(f"timestamp_us = {timestamp_us!r}: expected an integer in [0, 2**64)")
-    body = HEADER.pack(MAGIC, PROTOCOL_VERSION, kind, seq, timestamp_us, len(payload)) + payload
+    if not 0 <= session <= _U64:
+        raise ValueError(f"session = {session!r}: expected an integer in [0, 2**64)")
+    flags = 0 if key is None else FLAG_MAC
+    body = HEADER.pack(
+        MAGIC, PROTOCOL_VERSION, kind, flags, 0, len(payload), session, timestamp_us, seq
+    ) + payload
+    if key is not None:
+        body += mac(key, body)
     return body + CRC.pack(zlib.crc32(body))
 
 
@@ -231,9 +304,10 @@ def _finite(name: str, values: tuple[float, ...]) -> None:
         raise ValueError(f"{name} = {values!r}: expected finite values")
 
 
-def encode(message: Message) -> bytes:
-    """The frame of ``message``. Raises ValueError for a non-finite value or an out-of-range
-    seq, timestamp or flag (nothing a decoder would refuse is ever encoded)."""
+def encode(message: Message, key: bytes | None = None) -> bytes:
+    """The frame of ``message``, with a tag under ``key`` if given. Raises ValueError for a
+    non-finite value or an out-of-range seq, timestamp, session or flag (nothing a decoder would
+    refuse is ever encoded)."""
     if isinstance(message, SensorFrame):
         values = (
             *message.joint_angles, *message.joint_velocities, *message.hip_position,
@@ -244,47 +318,59 @@ def encode(message: Message) -> bytes:
         payload = SENSOR_PAYLOAD.pack(
             *values,
             _u32("command_seq", message.command_seq),
+            _u32("epoch", message.epoch),
             contacts,
             int(message.status) & _STATUS_BITS,
         )
-        return _frame(MessageType.SENSOR, message.seq, message.timestamp_us, payload)
-    if isinstance(message, TorqueCommand):
+        kind, extra = MessageType.SENSOR, payload
+    elif isinstance(message, TorqueCommand):
         _finite("torques", message.torques)
-        payload = TORQUE_PAYLOAD.pack(*message.torques, int(message.flags) & 0x01)
-        return _frame(MessageType.TORQUE, message.seq, message.timestamp_us, payload)
-    if isinstance(message, ControlCommand):
+        kind, extra = MessageType.TORQUE, TORQUE_PAYLOAD.pack(
+            *message.torques, int(message.flags) & 0x01)
+    elif isinstance(message, ControlCommand):
         if message.kind not in CONTROL_KINDS:
             raise ValueError(f"kind = {message.kind!r}: expected one of {sorted(CONTROL_KINDS)}")
-        return _frame(message.kind, message.seq, message.timestamp_us, b"")
-    if isinstance(message, Ack):
-        payload = ACK_PAYLOAD.pack(
+        kind, extra = message.kind, b""
+    elif isinstance(message, Ack):
+        kind, extra = MessageType.ACK, ACK_PAYLOAD.pack(
             _u32("acked_seq", message.acked_seq), message.acked_kind, message.result,
             int(message.status) & _STATUS_BITS,
         )
-        return _frame(MessageType.ACK, message.seq, message.timestamp_us, payload)
-    raise TypeError(f"message = {message!r}: expected a protocol message dataclass")
+    else:
+        raise TypeError(f"message = {message!r}: expected a protocol message dataclass")
+    return _frame(kind, message.seq, message.timestamp_us, message.session, extra, key)
 
 
-def decode(data: bytes, received_s: float = 0.0) -> Message:
+def decode(data: bytes, received_s: float = 0.0, key: bytes | None = None) -> Message:
     """The message in the frame ``data`` (exactly one frame, nothing before or after it).
 
-    Checks, in this order: length, magic, version, declared payload length, CRC, type, payload
+    Checks, in this order: magic and version (at their fixed offsets, so that a frame of
+    another version is reported as such), length, reserved header bits, declared payload
+    length, CRC, tag (required and checked with ``key``, refused without one), type, payload
     layout and values; the first failure raises :class:`FrameError` with its reason.
     ``received_s`` is stored in a SensorFrame's ``received_s``.
     """
     size = len(data)
+    if size <= len(MAGIC):
+        raise FrameError(RejectReason.TRUNCATED, f"{size} bytes, at least {MIN_FRAME_BYTES} needed")
+    if data[: len(MAGIC)] != MAGIC:
+        raise FrameError(RejectReason.BAD_MAGIC, f"{bytes(data[:2])!r}, expected {MAGIC!r}")
+    if data[len(MAGIC)] != PROTOCOL_VERSION:
+        raise FrameError(
+            RejectReason.VERSION_MISMATCH,
+            f"version {data[len(MAGIC)]}, expected {PROTOCOL_VERSION}",
+        )
     if size < MIN_FRAME_BYTES:
         raise FrameError(RejectReason.TRUNCATED, f"{size} bytes, at least {MIN_FRAME_BYTES} needed")
     if size > MAX_FRAME_BYTES:
         raise FrameError(RejectReason.OVERSIZED, f"{size} bytes, at most {MAX_FRAME_BYTES} allowed")
-    magic, version, kind, seq, timestamp_us, length = HEADER.unpack_from(data)
-    if magic != MAGIC:
-        raise FrameError(RejectReason.BAD_MAGIC, f"{magic!r}, expected {MAGIC!r}")
-    if version != PROTOCOL_VERSION:
+    _, _, kind, flags, reserved, length, session, timestamp_us, seq = HEADER.unpack_from(data)
+    if flags & ~FLAG_MAC or reserved:
         raise FrameError(
-            RejectReason.VERSION_MISMATCH, f"version {version}, expected {PROTOCOL_VERSION}"
+            RejectReason.BAD_HEADER, f"reserved bits set: flags {flags:#x}, byte 5 {reserved:#x}"
         )
-    expected = MIN_FRAME_BYTES + length
+    tag_bytes = MAC_BYTES if flags & FLAG_MAC else 0
+    expected = MIN_FRAME_BYTES + length + tag_bytes
     if length > MAX_PAYLOAD_BYTES or size > expected:
         raise FrameError(
             RejectReason.OVERSIZED, f"{size} bytes for a declared payload of {length} bytes"
@@ -293,17 +379,32 @@ def decode(data: bytes, received_s: float = 0.0) -> Message:
         raise FrameError(
             RejectReason.TRUNCATED, f"{size} bytes for a declared payload of {length} bytes"
         )
-    body = memoryview(data)[: HEADER.size + length]
-    (crc,) = CRC.unpack_from(data, HEADER.size + length)
+    end = HEADER.size + length
+    body = memoryview(data)[: end + tag_bytes]
+    (crc,) = CRC.unpack_from(data, end + tag_bytes)
     if zlib.crc32(body) != crc:
         raise FrameError(
             RejectReason.CRC_MISMATCH, f"trailer {crc:#010x}, computed {zlib.crc32(body):#010x}"
         )
+    _check_tag(body, end, key)
     try:
         message_type = MessageType(kind)
     except ValueError:
         raise FrameError(RejectReason.UNKNOWN_TYPE, f"type byte {kind:#04x}") from None
-    return _payload(message_type, seq, timestamp_us, body[HEADER.size :], received_s)
+    message = _payload(message_type, seq, timestamp_us, body[HEADER.size : end], received_s)
+    return dataclasses.replace(message, session=session) if session else message
+
+
+def _check_tag(body: memoryview, end: int, key: bytes | None) -> None:
+    tagged = len(body) > end
+    if key is None:
+        if tagged:
+            raise FrameError(RejectReason.BAD_MAC, "a MAC, but no key is configured here")
+        return
+    if not tagged:
+        raise FrameError(RejectReason.BAD_MAC, "no MAC, but a key is configured")
+    if not hmac.compare_digest(mac(key, body[:end]), bytes(body[end:])):
+        raise FrameError(RejectReason.BAD_MAC, "MAC mismatch (another key, or forged)")
 
 
 def _layout(kind: MessageType, payload: memoryview, layout: struct.Struct) -> tuple:
@@ -319,7 +420,7 @@ def _payload(
     kind: MessageType, seq: int, timestamp_us: int, payload: memoryview, received_s: float
 ) -> Message:
     if kind is MessageType.SENSOR:
-        *values, command_seq, contacts, status = _layout(kind, payload, SENSOR_PAYLOAD)
+        *values, command_seq, epoch, contacts, status = _layout(kind, payload, SENSOR_PAYLOAD)
         if not all(map(math.isfinite, values)):
             raise FrameError(RejectReason.BAD_PAYLOAD, "non-finite sensor value")
         if contacts & ~_CONTACT_BITS or status & ~_STATUS_BITS:
@@ -335,7 +436,8 @@ def _payload(
             hip_position=tuple(values[8:10]),  # type: ignore[arg-type]
             hip_velocity=tuple(values[10:12]),  # type: ignore[arg-type]
             applied_torques=tuple(values[12:16]),  # type: ignore[arg-type]
-            command_seq=command_seq, status=RobotStatus(status), received_s=received_s,
+            command_seq=command_seq, status=RobotStatus(status), epoch=epoch,
+            received_s=received_s,
         )
     if kind is MessageType.TORQUE:
         *torques, flags = _layout(kind, payload, TORQUE_PAYLOAD)
@@ -362,26 +464,38 @@ def _payload(
 
 class FrameDecoder:
     """A receiver's decoder: :meth:`decode` returns the message or None, never raises, and
-    counts every rejected frame in :attr:`rejected` by :class:`RejectReason`."""
+    counts every rejected frame in :attr:`rejected` by :class:`RejectReason` (the session
+    layer counts its own drops there too, through :meth:`reject`). ``key``: the shared key, or
+    None for frames without a tag."""
 
-    def __init__(self) -> None:
+    def __init__(self, key: bytes | None = None) -> None:
+        self.key = key
         self.accepted = 0
-        """Frames decoded successfully."""
+        """Frames decoded successfully (including those the session layer then dropped)."""
         self.rejected: Counter[RejectReason] = Counter()
         """Rejected frames per reason."""
         self.last_error: FrameError | None = None
         """The most recent rejection, for logging."""
 
+    def __repr__(self) -> str:
+        keyed = "a key" if self.key is not None else "no key"
+        return f"FrameDecoder({keyed}, accepted={self.accepted}, rejected={dict(self.rejected)})"
+
     def decode(self, data: bytes, received_s: float = 0.0) -> Message | None:
         """The message in ``data``, or None (counted) if the frame is rejected."""
         try:
-            message = decode(data, received_s)
+            message = decode(data, received_s, self.key)
         except FrameError as error:
             self.rejected[error.reason] += 1
             self.last_error = error
             return None
         self.accepted += 1
         return message
+
+    def reject(self, reason: RejectReason, detail: str) -> None:
+        """Counts a decoded frame that the session layer dropped, for ``reason``."""
+        self.rejected[reason] += 1
+        self.last_error = FrameError(reason, detail)
 
     @property
     def rejected_total(self) -> int:

@@ -24,16 +24,20 @@ import time
 from collections.abc import Callable, Sequence
 
 from pmrl.hardware.protocol import (
+    NO_COMMAND,
+    NO_SESSION,
     Ack,
     AckResult,
     ControlCommand,
     FrameDecoder,
+    Message,
     MessageType,
     RobotStatus,
     SensorFrame,
     TorqueCommand,
     TorqueFlags,
     encode,
+    seq_after,
 )
 from pmrl.hardware.safety import (
     JOINT_NAMES,
@@ -43,6 +47,7 @@ from pmrl.hardware.safety import (
     SafetyTrip,
     SensorWatchdog,
 )
+from pmrl.hardware.session import HostSession, random_seq
 from pmrl.hardware.transport import Transport, open_transport
 
 CONTROL_PERIOD_S = 0.001
@@ -160,6 +165,13 @@ class NetworkRobot(Robot):
     ``limits`` are enforced on every read and send; ``watchdog`` judges the sensor stream;
     ``command_timeout_s`` and ``retries`` bound the wait for each ACK (UDP may lose frames).
     ``read`` waits at most ``watchdog.stale_after_s`` unless given a longer ``timeout_s``.
+    ``key`` is the key shared with the robot (see :func:`pmrl.hardware.session.load_key`), or
+    None for frames without a tag.
+
+    :meth:`connect` opens a session (:mod:`pmrl.hardware.session`): from then on the driver acts
+    only on frames of that session, new in it, and — SENSOR frames — sampled after the robot
+    applied the driver's last acknowledged command (RESET, ARM, ...); every other frame is
+    dropped and counted in :attr:`decoder`'s ``rejected``.
     """
 
     def __init__(
@@ -170,6 +182,7 @@ class NetworkRobot(Robot):
         watchdog: SensorWatchdog | None = None,
         command_timeout_s: float = 0.05,
         retries: int = 10,
+        key: bytes | None = None,
     ) -> None:
         if not (math.isfinite(command_timeout_s) and command_timeout_s > 0):
             raise ValueError(f"command_timeout_s = {command_timeout_s!r}: expected > 0 s")
@@ -181,8 +194,8 @@ class NetworkRobot(Robot):
         self.watchdog = watchdog if watchdog is not None else SensorWatchdog()
         self.command_timeout_s = command_timeout_s
         self.retries = retries
-        self.decoder = FrameDecoder()
-        """Counts every frame rejected on receipt."""
+        self.decoder = FrameDecoder(key)
+        """Counts every frame rejected on receipt or dropped by the session layer."""
         self.clipped_commands = 0
         """Torque commands with at least one torque clipped to its limit."""
         self.trip_reason: str | None = None
@@ -191,11 +204,12 @@ class NetworkRobot(Robot):
         """Host monotonic time of the last trip's detection, s."""
         self._transport: Transport | None = None
         self._armed = False
-        self._armed_after_seq = -1
-        self._seq = 0
+        self._session = HostSession(self.decoder)
+        self._seq = random_seq()
+        self._awaited_seq: int | None = None
         self._clock_origin_ns = time.monotonic_ns()
         self._latest: SensorFrame | None = None
-        self._returned_seq = -1
+        self._returned_seq: int | None = None
         self._acks: dict[int, Ack] = {}
         self.recorder: Callable[[bytes, bytes], None] | None = None
         """Called with (b"R", bytes) for every frame received and (b"H", bytes) for every
@@ -223,7 +237,10 @@ class NetworkRobot(Robot):
             return
         given, self._given_transport = self._given_transport, None
         self._transport = open_transport(self.url) if given is None else given
+        self._session = HostSession(self.decoder)
         try:
+            # Open (session 0), then confirm in the session: the robot streams after the second.
+            self._command(MessageType.HELLO)
             self._command(MessageType.HELLO)
         except RobotError as error:
             self._transport.close()
@@ -236,6 +253,7 @@ class NetworkRobot(Robot):
         try:
             if self._armed:
                 self._stop("disconnect")
+            self._transmit(self._transport, self._control_frame(MessageType.BYE)[1])
         finally:
             self._transport.close()
             self._transport = None
@@ -247,7 +265,9 @@ class NetworkRobot(Robot):
         while True:
             self._drain(transport, 0.0)
             frame = self._latest
-            if frame is not None and frame.seq > self._returned_seq:
+            if frame is not None and (
+                self._returned_seq is None or seq_after(frame.seq, self._returned_seq)
+            ):
                 self._returned_seq = frame.seq
                 self._check(frame)
                 return frame
@@ -279,9 +299,7 @@ class NetworkRobot(Robot):
         if ack.result is not AckResult.OK:
             raise RobotError(f"robot refused ARM ({ack.result.name}, status {ack.status!r})")
         self._armed = True
-        self._armed_after_seq = ack.seq
         self.trip_reason = None
-        self.watchdog.restart()
 
     def disarm(self) -> bool:
         self._armed = False
@@ -298,8 +316,6 @@ class NetworkRobot(Robot):
 
     def reset_posture(self) -> bool:
         self._armed = False
-        self._latest = None
-        self.watchdog.restart()
         return self._command(MessageType.RESET).result is AckResult.OK
 
     def send_safe(self, reason: str) -> None:
@@ -335,16 +351,18 @@ class NetworkRobot(Robot):
         violation = self.limits.joint_violation(frame.joint_angles)
         if violation is not None:
             self._trip(violation)
-        if frame.seq > self._armed_after_seq and not frame.status & RobotStatus.ARMED:
+        # Every frame read is of the ARM's epoch or later (the session drops older ones).
+        if not frame.status & RobotStatus.ARMED:
             self._trip(f"robot reports itself disarmed (status {frame.status!r})")
 
     def _send_torque(
         self, transport: Transport, torques: tuple[float, ...], flags: TorqueFlags
     ) -> None:
-        command = TorqueCommand(self._next_seq(), self._now_us(), torques, flags)  # type: ignore[arg-type]
+        command = TorqueCommand(self._next_seq(), self._now_us(), torques, flags,  # type: ignore[arg-type]
+                                session=self._session.id or NO_SESSION)
         self.last_command = command
         self.last_command_sent_s = time.monotonic()
-        self._transmit(transport, encode(command))
+        self._transmit(transport, encode(command, self.decoder.key))
 
     def _transmit(self, transport: Transport, frame: bytes) -> None:
         if self.recorder is not None:
@@ -359,41 +377,59 @@ class NetworkRobot(Robot):
             if self.recorder is not None:
                 self.recorder(b"R", data)
             message = self.decoder.decode(data, time.monotonic())
-            if isinstance(message, SensorFrame):
-                try:
-                    fresh = self.watchdog.accept(message, CONTROL_PERIOD_S)
-                except SafetyTrip as trip:
-                    if self._armed:
-                        self._trip(trip.reason)
-                    # Disarmed, a broken stream harms nothing (a RESET restarts the robot's
-                    # clock): start judging afresh from this frame.
-                    self.watchdog.restart()
-                    fresh = self.watchdog.accept(message, CONTROL_PERIOD_S)
-                if fresh:
-                    self._latest = message
-            elif isinstance(message, Ack):
-                self._acks[message.acked_seq] = message
+            if message is not None and self._session.admit(message, self._awaited_seq):
+                self._receive(message)
             if once:
                 return
             timeout_s = 0.0
 
+    def _receive(self, message: Message) -> None:
+        """Takes in a frame the session admitted."""
+        if isinstance(message, Ack):
+            self._acks[message.acked_seq] = message
+        if not isinstance(message, SensorFrame):
+            return
+        try:
+            fresh = self.watchdog.accept(message, CONTROL_PERIOD_S)
+        except SafetyTrip as trip:
+            if self._armed:
+                self._trip(trip.reason)
+            # Disarmed, a broken stream harms nothing: start judging afresh from this frame.
+            self.watchdog.restart()
+            fresh = self.watchdog.accept(message, CONTROL_PERIOD_S)
+        if fresh:
+            self._latest = message
+
     def _control_frame(self, kind: MessageType) -> tuple[int, bytes]:
         seq = self._next_seq()
-        return seq, encode(ControlCommand(kind, seq, self._now_us()))
+        command = ControlCommand(kind, seq, self._now_us(), self._session.id or NO_SESSION)
+        return seq, encode(command, self.decoder.key)
 
     def _command(self, kind: MessageType) -> Ack:
         transport = self._require_transport()
-        for _ in range(self.retries):
-            seq, frame = self._control_frame(kind)
-            self._transmit(transport, frame)
-            deadline = time.monotonic() + self.command_timeout_s
-            while (remaining := deadline - time.monotonic()) > 0:
-                self._drain(transport, remaining, once=True)
-                ack = self._acks.pop(seq, None)
-                if ack is not None:
-                    self._acks.clear()
-                    return ack
+        try:
+            for _ in range(self.retries):
+                seq, frame = self._control_frame(kind)
+                self._awaited_seq = seq
+                self._transmit(transport, frame)
+                deadline = time.monotonic() + self.command_timeout_s
+                while (remaining := deadline - time.monotonic()) > 0:
+                    self._drain(transport, remaining, once=True)
+                    ack = self._acks.pop(seq, None)
+                    if ack is not None:
+                        self._acks.clear()
+                        self._new_epoch(seq)
+                        return ack
+        finally:
+            self._awaited_seq = None
         raise RobotError(f"no ACK for {kind.name} after {self.retries} tries")
+
+    def _new_epoch(self, seq: int) -> None:
+        """The robot acknowledged the command ``seq``: frames sampled before it are stale."""
+        self._session.epoch = seq
+        if self._latest is not None and not self._session.fresh(self._latest):
+            self._latest = None
+        self.watchdog.restart()
 
     def _try_command(self, kind: MessageType) -> bool:
         if self._transport is None:
@@ -411,6 +447,8 @@ class NetworkRobot(Robot):
 
     def _next_seq(self) -> int:
         self._seq = (self._seq + 1) & 0xFFFF_FFFF
+        if self._seq == NO_COMMAND:
+            self._seq = 0
         return self._seq
 
     def _now_us(self) -> int:

@@ -21,7 +21,7 @@ import dataclasses
 import logging
 import math
 
-from pmrl.hardware.protocol import SensorFrame
+from pmrl.hardware.protocol import SensorFrame, seq_after
 
 LOG = logging.getLogger("pmrl.hardware")
 """Where every trip, clip and watchdog event is logged."""
@@ -115,7 +115,7 @@ class SensorWatchdog:
     stale_after_s: float = 0.02
     max_gap_s: float = 0.02
     max_out_of_order: int = 5
-    last_seq: int = dataclasses.field(default=-1, init=False)
+    last_seq: int | None = dataclasses.field(default=None, init=False)
     last_timestamp_us: int = dataclasses.field(default=-1, init=False)
     out_of_order: int = dataclasses.field(default=0, init=False)
     """Frames discarded as out of order or duplicated, in total."""
@@ -133,14 +133,14 @@ class SensorWatchdog:
 
     def restart(self) -> None:
         """Forgets the stream (after ARM or a reconnect); counters are kept."""
-        self.last_seq = -1
+        self.last_seq = None
         self.last_timestamp_us = -1
         self._out_of_order_run = 0
 
     def accept(self, frame: SensorFrame, period_s: float) -> bool:
-        """True if ``frame`` is fresh (newer than every accepted one), False if it must be
-        discarded; raises :class:`SafetyTrip` for too long a gap or too many out of order."""
-        if frame.seq <= self.last_seq:
+        """True if ``frame`` is fresh (after every accepted one in serial-number order), False if
+        it must be discarded; raises :class:`SafetyTrip` for too long a gap or too many out of order."""
+        if self.last_seq is not None and not seq_after(frame.seq, self.last_seq):
             self.out_of_order += 1
             self._out_of_order_run += 1
             if self._out_of_order_run > self.max_out_of_order:

@@ -40,8 +40,10 @@ from pmrl.hardware.protocol import (
     SensorFrame,
     TorqueCommand,
     encode,
+    seq_after,
 )
 from pmrl.hardware.robot import CONTROL_PERIOD_S
+from pmrl.hardware.session import SESSION_IDLE_S, Admission, Peer, RobotSessions, random_seq
 from pmrl.hardware.transport import Transport
 
 WATCHDOG_S = 0.02
@@ -73,9 +75,13 @@ class SimRobotConfig:
     hanging: bool = False
     """Pin the hip in the air, legs free (a robot on a stand): it never falls."""
     faults: FaultConfig = dataclasses.field(default_factory=FaultConfig)
+    key: bytes | None = dataclasses.field(default=None, repr=False)
+    """The key shared with the host: every frame then carries an HMAC tag (None: no tag)."""
+    session_idle_s: float = SESSION_IDLE_S
+    """A live session idle this long, s, may be taken over by another host's HELLO."""
 
     def __post_init__(self) -> None:
-        for name in ("watchdog_s", "torque_limit_n_m"):
+        for name in ("watchdog_s", "torque_limit_n_m", "session_idle_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} = {value!r}: expected a finite value > 0")
@@ -99,16 +105,20 @@ class SimRobot:
         self.config = config if config is not None else SimRobotConfig()
         self.link = FaultyLink(transport, self.config.faults)
         self.plant = BipedSim(self.config.plant_params or None, hanging=self.config.hanging)
-        self.decoder = FrameDecoder()
+        self.decoder = FrameDecoder(self.config.key)
+        """Counts every frame rejected on receipt, or dropped by the session layer."""
+        self.sessions = RobotSessions(self.decoder, self.config.session_idle_s)
         self.status = RobotStatus.NONE
         self.held = True
         self.ticks = 0
         self.applied: tuple[float, ...] = _ZERO
         self.command_seq = NO_COMMAND
+        self.epoch = NO_COMMAND
+        """Seq of the last host command other than TORQUE applied, sent in every SENSOR frame."""
         self.last_command_s = 0.0
         self.overruns = 0
         """Real-time ticks started more than one period late."""
-        self._seq = 0
+        self._seq = random_seq()
         self._newest_torque_seq: int | None = None
         self._noise = np.random.default_rng(self.config.faults.seed)
         self._place_initial()
@@ -139,7 +149,7 @@ class SimRobot:
             self._check_watchdog(now)
             if not self.config.lockstep and now >= next_tick:
                 self._tick()
-                self._send_sensor(now)
+                self._stream(now)
                 next_tick += CONTROL_PERIOD_S
                 if now - next_tick > CONTROL_PERIOD_S:
                     self.overruns += 1
@@ -156,19 +166,31 @@ class SimRobot:
 
     def handle(self, data: bytes, now: float) -> None:
         """Acts on one received frame at host-monotonic time ``now``, s (:meth:`serve` calls it
-        for each arrival; an in-process link may call it directly)."""
+        for each arrival; an in-process link may call it directly). Frames from outside the
+        live session are dropped and counted in :attr:`decoder` (see
+        :class:`~pmrl.hardware.session.RobotSessions`)."""
         message = self.decoder.decode(data)
-        if message is not None:
-            self.link.transport.confirm_peer()
-        if isinstance(message, TorqueCommand):
+        if message is None:
+            return
+        sender = self.link.transport.last_sender
+        admission = self.sessions.admit(message, sender, now)
+        if admission is Admission.OPENED:
+            assert self.sessions.pending is not None
+            self._ack(message, AckResult.OK, self.sessions.pending, now)  # type: ignore[arg-type]
+        elif admission is Admission.CONFIRMED:
+            self._disarm(RobotStatus.NONE)
+            self._newest_torque_seq = None
+            self._on_control(message, now)  # type: ignore[arg-type]
+        elif isinstance(message, TorqueCommand):
             self._on_torque(message, now)
         elif isinstance(message, ControlCommand):
             self._on_control(message, now)
 
     def _on_torque(self, command: TorqueCommand, now: float) -> None:
-        # A TORQUE older than the one applied (reordered or duplicated on the way) is ignored:
-        # it neither changes the torques nor feeds the watchdog. ARM starts the order afresh.
-        fresh = self._newest_torque_seq is None or command.seq > self._newest_torque_seq
+        # A TORQUE older than the one applied (reordered on the way) is ignored: it neither
+        # changes the torques nor feeds the watchdog. ARM starts the order afresh.
+        newest = self._newest_torque_seq
+        fresh = newest is None or seq_after(command.seq, newest)
         armed = bool(self.status & RobotStatus.ARMED)
         if fresh and armed:
             self._newest_torque_seq = command.seq
@@ -178,7 +200,7 @@ class SimRobot:
             self.last_command_s = now
         if self.config.lockstep and (fresh or not armed):
             self._tick()
-            self._send_sensor(now)
+            self._stream(now)
 
     def _on_control(self, command: ControlCommand, now: float) -> None:
         result = AckResult.OK
@@ -191,6 +213,11 @@ class SimRobot:
                 self.held = False
                 self.last_command_s = now
                 self._newest_torque_seq = None
+        elif kind is MessageType.BYE:
+            # Unanswered: the session is gone (a lost BYE ends it by idleness instead).
+            self._disarm(RobotStatus.NONE)
+            self.sessions.end()
+            return
         elif kind is MessageType.DISARM:
             self._disarm(RobotStatus.NONE)
         elif kind is MessageType.ESTOP:
@@ -198,11 +225,18 @@ class SimRobot:
         elif kind is MessageType.RESET:
             self.status = RobotStatus.NONE
             self._place_initial()
+        self.epoch = command.seq
+        live = self.sessions.live
+        assert live is not None
         if self.config.lockstep:
             # Before the ACK, so that a host holding the ACK holds the new state's frame too.
-            self._send_sensor(now)
-        ack = Ack(self._next_seq(), self._timestamp_us(), command.seq, kind, result, self.status)
-        self.link.send(encode(ack), now)
+            self._stream(now)
+        self._ack(command, result, live, now)
+
+    def _ack(self, command: ControlCommand, result: AckResult, to: Peer, now: float) -> None:
+        ack = Ack(self._next_seq(), self._timestamp_us(), command.seq, command.kind, result,
+                  self.status, session=to.id)
+        self.link.send(encode(ack, self.config.key), now, to.address)
 
     def _disarm(self, latch: RobotStatus) -> None:
         self.status = (self.status & ~RobotStatus.ARMED) | latch
@@ -230,11 +264,16 @@ class SimRobot:
             return
         self.ticks += 1
 
-    def _send_sensor(self, now: float) -> None:
-        self.link.send(encode(self.sense()), now)
+    def _stream(self, now: float) -> None:
+        """Sends the SENSOR frame of this tick to the live session's peer (none: no frame)."""
+        live = self.sessions.live
+        if live is not None:
+            frame = dataclasses.replace(self.sense(), session=live.id)
+            self.link.send(encode(frame, self.config.key), now, live.address)
 
     def sense(self) -> SensorFrame:
-        """The SENSOR frame of the current state (with the configured sensor noise)."""
+        """The SENSOR frame of the current state (with the configured sensor noise), outside
+        any session."""
         q, qd = self.plant.state()
         sigma = self.config.faults.sensor_noise
         if sigma > 0:
@@ -254,6 +293,7 @@ class SimRobot:
             applied_torques=self.applied,  # type: ignore[arg-type]
             command_seq=self.command_seq,
             status=self.status,
+            epoch=self.epoch,
         )
 
     def _timestamp_us(self) -> int:
@@ -265,12 +305,27 @@ class SimRobot:
 
 
 def run_sim_robot(
-    listen_url: str, config: SimRobotConfig, *, max_wall_s: float = math.inf, out: Any = None
+    listen_url: str, config: SimRobotConfig, *, max_wall_s: float = math.inf, out: Any = None,
+    allow_remote: bool = False,
 ) -> None:
     """Serves ``config``'s simulated robot on ``listen_url`` until ``max_wall_s`` has passed,
-    after printing ``listening URL`` (with the actual port) to ``out`` (stdout by default)."""
-    from pmrl.hardware.transport import UdpTransport, open_transport
+    after printing ``listening URL`` (with the actual port) to ``out`` (stdout by default).
 
+    A ``listen_url`` reachable from other machines (not a loopback address) needs
+    ``allow_remote`` and prints a warning to stderr: whoever can reach the port can then open a
+    session, and without ``config.key`` nothing authenticates the frames."""
+    from pmrl.hardware.transport import UdpTransport, listens_beyond_this_machine, open_transport
+
+    if listens_beyond_this_machine(listen_url):
+        if not allow_remote:
+            raise ValueError(
+                f"listen = {listen_url!r} is reachable from other machines: expected a loopback "
+                "address (udp://127.0.0.1:PORT), or --allow-remote (allow_remote=True)"
+            )
+        unkeyed = "" if config.key is not None else (
+            "; no key is configured, so nothing authenticates the frames (use --key-file)")
+        print(f"warning: serving the simulated robot on {listen_url} to other machines{unkeyed}",
+              file=sys.stderr, flush=True)
     transport = open_transport(listen_url, listen=True)
     try:
         url = transport.local_url if isinstance(transport, UdpTransport) else listen_url

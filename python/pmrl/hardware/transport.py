@@ -4,9 +4,11 @@ One small interface, :class:`Transport` (``send(frame)``, ``recv(timeout_s)``, `
 opened from a URL by :func:`open_transport`:
 
 - ``udp://HOST:PORT`` (the default): one datagram per frame. As a client the socket is
-  connected to the robot; with ``listen=True`` it is bound to ``HOST:PORT`` (port 0 picks a free
-  one, see :attr:`UdpTransport.local_url`) and replies go to the sender of the last datagram
-  the receiver confirmed as a valid frame.
+  connected to the robot, so the kernel drops datagrams from any other address; with
+  ``listen=True`` it is bound to ``HOST:PORT`` (port 0 picks a free one, see
+  :attr:`UdpTransport.local_url`), reports the sender of each datagram
+  (:attr:`Transport.last_sender`) and sends to the address it is given: which sender is the
+  peer is the session's decision (:mod:`pmrl.hardware.session`), not the socket's.
 - ``serial:///dev/ttyUSB0?baud=2000000`` (pyserial, ``pip install pmrl[hardware]``): a byte
   stream, so frames are COBS-encoded and each is followed by one zero byte (see :mod:`.cobs` and
   ``docs/protocol.md``). pyserial's own URLs work after ``serial:``, e.g. ``serial:loop://``.
@@ -15,6 +17,7 @@ opened from a URL by :func:`open_transport`:
 from __future__ import annotations
 
 import abc
+import ipaddress
 import select
 import socket
 import urllib.parse
@@ -26,6 +29,9 @@ UDP_RECEIVE_BYTES = 2048
 """Receive buffer per datagram: larger than any valid frame, so oversized ones are seen whole
 (and rejected) instead of being cut to a plausible length."""
 
+Address = tuple[str, int]
+"""A UDP address, ``(host, port)``."""
+
 DEFAULT_BAUD = 2_000_000
 """Serial line rate: one SENSOR frame (156 bytes) per ms needs about 1.7 Mbaud with 8N1."""
 
@@ -34,8 +40,9 @@ class Transport(abc.ABC):
     """Sends and receives whole frames (bytes), one at a time."""
 
     @abc.abstractmethod
-    def send(self, frame: bytes) -> None:
-        """Sends one frame. A transport with no peer yet (a listening socket) drops it."""
+    def send(self, frame: bytes, to: Address | None = None) -> None:
+        """Sends one frame; a listening socket sends it ``to`` that address, and drops it
+        without one. (A point-to-point link has one peer and ignores ``to``.)"""
 
     @abc.abstractmethod
     def recv(self, timeout_s: float) -> bytes | None:
@@ -45,9 +52,11 @@ class Transport(abc.ABC):
     def close(self) -> None:
         """Releases the socket or port; further calls fail."""
 
-    def confirm_peer(self) -> None:  # noqa: B027 (a hook: point-to-point links need nothing)
-        """The last received frame was valid: a listener replies to its sender from now on.
-        (A point-to-point link has one peer; nothing to do.)"""
+    @property
+    def last_sender(self) -> Address | None:
+        """Where the last received frame came from: ``(host, port)`` on a listening socket,
+        None on a point-to-point link (a serial line, a connected client)."""
+        return None
 
     def __enter__(self) -> Transport:
         return self
@@ -61,15 +70,13 @@ class UdpTransport(Transport):
 
     def __init__(self, host: str, port: int, *, listen: bool = False) -> None:
         self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self._peer: tuple[str, int] | None = None
-        self._last_sender: tuple[str, int] | None = None
+        self._last_sender: Address | None = None
         self._listen = listen
         try:
             if listen:
                 self._socket.bind((host, port))
             else:
                 self._socket.connect((host, port))
-                self._peer = (host, port)
         except OSError:
             self._socket.close()
             raise
@@ -82,21 +89,15 @@ class UdpTransport(Transport):
         return f"udp://{host}:{port}"
 
     @property
-    def peer(self) -> tuple[str, int] | None:
-        """Where frames are sent: the robot, or for a listener the sender of the last frame
-        confirmed valid (:meth:`confirm_peer`), so that stray datagrams cannot take the stream."""
-        return self._peer
+    def last_sender(self) -> Address | None:
+        return self._last_sender if self._listen else None
 
-    def confirm_peer(self) -> None:
-        if self._listen and self._last_sender is not None:
-            self._peer = self._last_sender
-
-    def send(self, frame: bytes) -> None:
+    def send(self, frame: bytes, to: Address | None = None) -> None:
         try:
             if not self._listen:
                 self._socket.send(frame)
-            elif self._peer is not None:
-                self._socket.sendto(frame, self._peer)
+            elif to is not None:
+                self._socket.sendto(frame, to)
         except (BlockingIOError, ConnectionRefusedError):
             # UDP gives no delivery promise: a full buffer or an ICMP "port unreachable" from an
             # earlier datagram is a lost frame, which the watchdogs on both sides handle.
@@ -138,7 +139,7 @@ class SerialTransport(Transport):
         self.framing_errors = 0
         """Chunks between delimiters that were not valid COBS (line noise), dropped."""
 
-    def send(self, frame: bytes) -> None:
+    def send(self, frame: bytes, to: Address | None = None) -> None:
         self._port.write(cobs.encode(frame) + b"\x00")
 
     def recv(self, timeout_s: float) -> bytes | None:
@@ -227,3 +228,18 @@ def open_transport(url: str, *, listen: bool = False) -> Transport:
     if scheme == "udp":
         return UdpTransport(arguments["host"], arguments["port"], listen=listen)
     return SerialTransport(arguments["port"], arguments["baud"])
+
+
+def listens_beyond_this_machine(url: str) -> bool:
+    """Whether a listener on ``url`` can be reached from other machines: a ``udp://`` URL whose
+    host is not a loopback address (127.0.0.0/8, ::1, ``localhost``). A serial port cannot."""
+    scheme, arguments = parse_url(url)
+    if scheme != "udp":
+        return False
+    host = arguments["host"]
+    if host == "localhost":
+        return False
+    try:
+        return not ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return True
