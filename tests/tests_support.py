@@ -93,8 +93,8 @@ class RawSession:
 
     def command(self, kind: MessageType, wait_s: float = 2.0) -> Ack:
         """Sends ``kind`` and returns its ACK (SENSOR frames meanwhile are dropped)."""
+        sent_seq = self.seq
         frame = self.frame(kind)
-        sent_seq = self.seq - 1
         self.link.send(frame)
         deadline = time.monotonic() + wait_s
         while time.monotonic() < deadline:

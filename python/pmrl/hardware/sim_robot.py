@@ -174,6 +174,8 @@ class SimRobot:
             return
         sender = self.link.transport.last_sender
         admission = self.sessions.admit(message, sender, now)
+        if admission is None:
+            return
         if admission is Admission.OPENED:
             assert self.sessions.pending is not None
             self._ack(message, AckResult.OK, self.sessions.pending, now)  # type: ignore[arg-type]
