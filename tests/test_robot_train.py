@@ -8,13 +8,15 @@ from __future__ import annotations
 
 import csv
 import pickle
+import subprocess
+import sys
 
 import pytest
 from tests_support import LOCKSTEP, sim_robot
 
 from pmrl import _checkpoint
 from pmrl.config import load_config
-from pmrl.hardware.robot_train import LINK_ERRORS, TRIAL_LOG_DIR, robot_train
+from pmrl.hardware.robot_train import LINK_ERRORS, TRIAL_LOG_DIR, OperatorAbsent, robot_train
 from pmrl.hardware.trial_log import read_log
 from pmrl.trainer import TRIALS_NAME, WALL_CLOCK_COLUMNS, train
 
@@ -102,3 +104,27 @@ def test_resume_refuses_a_different_config(uninterrupted):
                                   "walker": {"time_limit_s": 4.0}})
     with pytest.raises(ValueError, match="differs"):
         robot_train("udp://127.0.0.1:9", other, resume=uninterrupted.run_dir)
+
+
+
+def closed_stdin(text: str) -> None:
+    raise EOFError
+
+
+def test_stdin_at_eof_at_the_operator_prompt_ends_in_one_line(tmp_path):
+    """Issue 15, finding 6: ``pmrl robot-train`` with standard input at its end (not a
+    terminal) ended at the operator prompt in an EOFError traceback."""
+    with sim_robot(*ROBOT) as (url, _):
+        with pytest.raises(OperatorAbsent, match="standard input closed"):
+            robot_train(url, CONFIG, out_dir=tmp_path, run_name="api", prompt=closed_stdin,
+                        stale_after_s=STALE_S)
+        result = subprocess.run(
+            [sys.executable, "-m", "pmrl", "robot-train", "--robot", url, "--trials", "1",
+             "--out", str(tmp_path)],
+            stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=120,
+        )
+    assert result.returncode == 1 and "Traceback" not in result.stderr
+    assert result.stderr.splitlines() == [
+        "pmrl robot-train: standard input closed at the operator prompt: run from a terminal, "
+        "or reset by the robot's RESET with --auto-reset"
+    ]

@@ -27,13 +27,17 @@ def add_robot_train_parser(commands: argparse._SubParsersAction) -> None:
                              "robot) instead of prompting the operator")
     parser.add_argument("--retries", type=int, default=3,
                         help="reconnect-and-resume attempts after a lost link or a safety trip")
+    parser.add_argument("--key-file", metavar="FILE",
+                        help="key shared with the robot, for HMAC-SHA256 on every frame "
+                             "(default: $PMRL_ROBOT_KEY if set, else no MAC)")
     parser.set_defaults(run=run_robot_train_command)
 
 
 def run_robot_train_command(args: argparse.Namespace) -> int:
     """Runs ``pmrl robot-train`` with parsed ``args``; returns the exit code."""
     from pmrl.cli import _config
-    from pmrl.hardware.robot_train import LINK_ERRORS, robot_train
+    from pmrl.hardware.robot_train import LINK_ERRORS, OperatorAbsent, robot_train
+    from pmrl.hardware.session import load_key
     from pmrl.trainer import TrainingInterrupted
 
     try:
@@ -47,11 +51,15 @@ def run_robot_train_command(args: argparse.Namespace) -> int:
         result = robot_train(
             args.robot, config, out_dir=args.out, run_name=args.run_name, resume=args.resume,
             auto_reset=args.auto_reset, retries=args.retries, progress=True,
+            key=load_key(args.key_file),
         )
     except TrainingInterrupted as stop:
         print(f"stopped after trial {stop.completed_trials} (saved in {stop.run_dir})")
         print(f"continue with: pmrl robot-train --robot {args.robot} --resume {stop.run_dir}")
         return 130
+    except OperatorAbsent as error:
+        print()  # end the prompt's line
+        raise SystemExit(f"pmrl robot-train: {error}") from None
     except (ValueError, *LINK_ERRORS) as error:
         raise SystemExit(f"pmrl robot-train: {type(error).__name__}: {error}") from None
     print(f"run: {result.run_dir}")

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import abc
 import dataclasses
+import logging
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -329,7 +330,8 @@ class NetworkRobot(Robot):
 
     def _stop(self, reason: str) -> None:
         transport = self._require_transport()
-        LOG.warning("stopping the robot: %s", reason)
+        # A warning while armed; stopping a robot already disarmed is routine (a trial's end).
+        LOG.log(logging.WARNING if self._armed else logging.INFO, "stopping the robot: %s", reason)
         self._send_torque(transport, SAFE_TORQUES, TorqueFlags.NONE)
         if self._armed:
             self.disarm()

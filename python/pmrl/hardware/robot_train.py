@@ -53,6 +53,11 @@ LINK_ERRORS = (SafetyTrip, RobotError, ConnectionError, OSError)
 LOG = logging.getLogger("pmrl.hardware.robot_train")
 
 
+class OperatorAbsent(RuntimeError):
+    """The operator prompt got no answer: standard input is closed (not a terminal, or at
+    end of file). The trial was not started; the run can be resumed."""
+
+
 class RobotWalker:
     """The trainer's walker on a robot: a :class:`HardwareWalker` whose ``config`` is the resolved
     walker table (every key of ``pmrl.Walker``), so that the run directory says what was run and
@@ -151,6 +156,7 @@ def robot_train(
     retry_wait_s: float = 1.0,
     stale_after_s: float | None = None,
     progress: bool = False,
+    key: bytes | None = None,
 ) -> TrainResult:
     """Trains ``config`` (or resumes the run directory ``resume``) on the robot at ``url``.
 
@@ -159,7 +165,9 @@ def robot_train(
     trial is discarded and the run resumes from its checkpoint on a new connection, up to
     ``retries`` times (waiting ``retry_wait_s`` before each); the last error is then raised,
     and the run can be resumed later with ``resume``. ``stale_after_s`` overrides the sensor
-    watchdog's stale limit (a lock-step simulated robot needs a lenient one).
+    watchdog's stale limit (a lock-step simulated robot needs a lenient one). ``key`` is the
+    key shared with the robot (:func:`pmrl.hardware.session.load_key`), None for none. A
+    prompt that meets the end of standard input raises :class:`OperatorAbsent`.
     """
     if retries < 0:
         raise ValueError(f"retries = {retries!r}: expected >= 0")
@@ -181,7 +189,13 @@ def robot_train(
                 raise RobotError("the robot refused RESET: prepare each trial by hand")
         else:
             robot.disarm()
-            prompt(PROMPT)
+            try:
+                prompt(PROMPT)
+            except EOFError:
+                raise OperatorAbsent(
+                    "standard input closed at the operator prompt: run from a terminal, or "
+                    "reset by the robot's RESET with --auto-reset"
+                ) from None
             robot.reset_posture()
 
     failures = 0
@@ -189,7 +203,7 @@ def robot_train(
     while True:
         watchdog = SensorWatchdog() if stale_after_s is None else SensorWatchdog(
             stale_after_s=stale_after_s)
-        robot = NetworkRobot(url, watchdog=watchdog)
+        robot = NetworkRobot(url, watchdog=watchdog, key=key)
         try:
             robot.connect()
             if run_dir is None:
