@@ -138,8 +138,9 @@ class SensorWatchdog:
         self._out_of_order_run = 0
 
     def accept(self, frame: SensorFrame, period_s: float) -> bool:
-        """True if ``frame`` is fresh (after every accepted one in serial-number order), False if
-        it must be discarded; raises :class:`SafetyTrip` for too long a gap or too many out of order."""
+        """True if ``frame`` is fresh (after every accepted one in serial-number order), False
+        if it must be discarded; raises :class:`SafetyTrip` for too long a gap or too many out
+        of order."""
         if self.last_seq is not None and not seq_after(frame.seq, self.last_seq):
             self.out_of_order += 1
             self._out_of_order_run += 1

@@ -114,7 +114,8 @@ class HostSession:
         the host is waiting for (an ACK of it proves itself fresh, and may move the window:
         the robot streams while the host is away, at an operator prompt for example)."""
         answers = isinstance(message, Ack) and message.acked_seq == awaited_seq
-        if answers and self.id is None and message.acked_kind is MessageType.HELLO:
+        opens = answers and isinstance(message, Ack) and message.acked_kind is MessageType.HELLO
+        if opens and self.id is None:
             self.id = message.session
             self._window = SeqWindow(message.seq)
             return True
