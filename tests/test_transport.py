@@ -112,3 +112,18 @@ def test_serial_stream_resynchronises_after_noise_on_a_pty():
     assert [decode(r) for r in received] == [decode(f) for f in frames]
     assert isinstance(decode(received[0]), SensorFrame)
     assert transport.framing_errors == 1
+
+
+def test_a_client_socket_receives_only_from_the_robots_address():
+    """The host's half of "frames from another address are dropped": the kernel's, for a
+    connected UDP socket (docs/protocol.md, "Sessions")."""
+    frame = encode(sample_sensor_frame())
+    with UdpTransport("127.0.0.1", 0, listen=True) as robot, open_transport(robot.local_url) as host:
+        host.send(frame)
+        assert robot.recv(1.0) == frame
+        host_address = robot.last_sender
+        with UdpTransport("127.0.0.1", 0, listen=True) as stranger:
+            stranger.send(frame, host_address)
+            assert host.recv(0.1) is None
+        robot.send(frame, host_address)
+        assert host.recv(1.0) == frame
