@@ -70,7 +70,9 @@ def test_a_strangers_max_seq_torque_has_no_effect():
 
 
 def test_a_strangers_hello_gets_no_ack_and_no_sensor_data():
-    with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
+    # A session idle for 5 s may be taken over; a pause of this test process must not count.
+    with sim_robot(*LOCKSTEP, "--session-idle-ms", "5000") as (url, _), \
+            lockstep_robot(url) as robot:
         robot.arm()
         robot.read()
         with open_transport(url) as stranger:
@@ -197,7 +199,7 @@ def test_a_wrong_mac_from_the_peers_own_link_is_rejected_and_counted():
 
 
 def test_a_stranger_takes_over_only_an_idle_session_and_disarms_it():
-    with sim_robot(*LOCKSTEP, "--session-idle-ms", "300") as (url, _):
+    with sim_robot(*LOCKSTEP, "--session-idle-ms", "1000") as (url, _):
         robot = lockstep_robot(url)
         robot.connect()
         robot.arm()
@@ -205,7 +207,7 @@ def test_a_stranger_takes_over_only_an_idle_session_and_disarms_it():
         with open_transport(url) as other:
             with pytest.raises(AssertionError, match="no ACK"):
                 RawSession(other, wait_s=0.05)
-            time.sleep(0.35)
+            time.sleep(1.1)
             session = RawSession(other)  # the first host went quiet: the robot is free
             assert not session.command(MessageType.HELLO).status & RobotStatus.ARMED
             with pytest.raises(SafetyTrip):

@@ -7,6 +7,7 @@ from pmrl.hardware.host_loop import HostLoop, LoopStats, TickRecord
 from pmrl.hardware.protocol import FrameDecoder, FrameError, RejectReason, SensorFrame
 from pmrl.hardware.robot import NetworkRobot, Robot, RobotError, RobotFeatures
 from pmrl.hardware.safety import FallDetector, RobotLimits, SafetyTrip, SensorWatchdog
+from pmrl.hardware.session import load_key
 from pmrl.hardware.sim_robot import SimRobot, SimRobotConfig
 from pmrl.hardware.transport import Transport, open_transport, parse_url
 from pmrl.hardware.trial_log import TrialLog, read_log
@@ -38,6 +39,7 @@ __all__ = [
     "Transport",
     "open_transport",
     "parse_url",
+    "load_key",
     "read_log",
     "stance_state",
 ]
