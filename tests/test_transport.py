@@ -118,7 +118,8 @@ def test_a_client_socket_receives_only_from_the_robots_address():
     """The host's half of "frames from another address are dropped": the kernel's, for a
     connected UDP socket (docs/protocol.md, "Sessions")."""
     frame = encode(sample_sensor_frame())
-    with UdpTransport("127.0.0.1", 0, listen=True) as robot, open_transport(robot.local_url) as host:
+    with UdpTransport("127.0.0.1", 0, listen=True) as robot:
+        host = open_transport(robot.local_url)
         host.send(frame)
         assert robot.recv(1.0) == frame
         host_address = robot.last_sender
@@ -127,3 +128,4 @@ def test_a_client_socket_receives_only_from_the_robots_address():
             assert host.recv(0.1) is None
         robot.send(frame, host_address)
         assert host.recv(1.0) == frame
+        host.close()
