@@ -36,6 +36,7 @@ from pmrl.hardware.session import (
     KEY_ENV,
     REPLAY_WINDOW,
     SEQ_WINDOW,
+    Admission,
     HostSession,
     RobotSessions,
     SeqWindow,
@@ -281,14 +282,14 @@ def test_robot_sessions_bind_the_peer_and_refuse_a_busy_hello():
     decoder = FrameDecoder()
     sessions = RobotSessions(decoder, idle_s=1.0)
     hello = ControlCommand(MessageType.HELLO, 50, 0)
-    assert sessions.admit(hello, "host", 0.0).name == "OPENED"
-    session_id = sessions.pending.id
-    confirm = ControlCommand(MessageType.HELLO, 51, 0, session=session_id)
-    assert sessions.admit(confirm, "host", 0.1).name == "CONFIRMED"
-    torque = TorqueCommand(52, 0, CLIP, session=session_id)
+    admission, pending = sessions.admit(hello, "host", 0.0)
+    assert admission is Admission.OPENED and pending.address == "host" and pending.id != 0
+    confirm = ControlCommand(MessageType.HELLO, 51, 0, session=pending.id)
+    assert sessions.admit(confirm, "host", 0.1) == (Admission.CONFIRMED, pending)
+    torque = TorqueCommand(52, 0, CLIP, session=pending.id)
     assert sessions.admit(torque, "stranger", 0.2) is None
     assert sessions.admit(hello, "stranger", 0.3) is None
-    assert sessions.admit(torque, "host", 0.4).name == "IN_SESSION"
+    assert sessions.admit(torque, "host", 0.4) == (Admission.IN_SESSION, pending)
     assert sessions.admit(torque, "host", 0.5) is None
     assert dict(decoder.rejected) == {
         RejectReason.WRONG_PEER: 1, RejectReason.SESSION_BUSY: 1, RejectReason.REPLAYED: 1}

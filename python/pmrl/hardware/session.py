@@ -179,16 +179,18 @@ class RobotSessions:
     def _busy(self, now_s: float) -> bool:
         return self.live is not None and now_s - self.live.last_valid_s < self.idle_s
 
-    def admit(self, message: Message, sender: Any, now_s: float) -> Admission | None:
-        """What to do with ``message`` from ``sender`` at ``now_s``, or None (dropped and
-        counted)."""
+    def admit(
+        self, message: Message, sender: Any, now_s: float
+    ) -> tuple[Admission, Peer] | None:
+        """What to do with ``message`` from ``sender`` at ``now_s``, and the session it
+        belongs to (the one to answer in), or None (dropped and counted)."""
         is_hello = isinstance(message, ControlCommand) and message.kind is MessageType.HELLO
         if is_hello and message.session == NO_SESSION:
             if self._busy(now_s):
                 self._drop(RejectReason.SESSION_BUSY, message, sender)
                 return None
             self.pending = Peer(sender, new_session_id(), SeqWindow(message.seq), now_s)
-            return Admission.OPENED
+            return Admission.OPENED, self.pending
         pending = self.pending
         if pending is not None and sender == pending.address and message.session == pending.id:
             if not is_hello:
@@ -202,7 +204,7 @@ class RobotSessions:
                 return None
             pending.last_valid_s = now_s
             self.live = pending
-            return Admission.CONFIRMED
+            return Admission.CONFIRMED, pending
         live = self.live
         if live is None or sender != live.address:
             self._drop(RejectReason.WRONG_PEER, message, sender)
@@ -213,7 +215,7 @@ class RobotSessions:
         if not self._fresh_seq(live, message):
             return None
         live.last_valid_s = now_s
-        return Admission.IN_SESSION
+        return Admission.IN_SESSION, live
 
     def end(self) -> None:
         """Forgets the live session (after a BYE)."""

@@ -172,21 +172,21 @@ class SimRobot:
         message = self.decoder.decode(data)
         if message is None:
             return
-        sender = self.link.transport.last_sender
-        admission = self.sessions.admit(message, sender, now)
-        if admission is None:
+        admitted = self.sessions.admit(message, self.link.transport.last_sender, now)
+        if admitted is None:
+            return
+        admission, peer = admitted
+        if isinstance(message, TorqueCommand):
+            self._on_torque(message, now)
+        if not isinstance(message, ControlCommand):
             return
         if admission is Admission.OPENED:
-            assert self.sessions.pending is not None
-            self._ack(message, AckResult.OK, self.sessions.pending, now)  # type: ignore[arg-type]
-        elif admission is Admission.CONFIRMED:
+            self._ack(message, AckResult.OK, peer, now)
+            return
+        if admission is Admission.CONFIRMED:
             self._disarm(RobotStatus.NONE)
             self._newest_torque_seq = None
-            self._on_control(message, now)  # type: ignore[arg-type]
-        elif isinstance(message, TorqueCommand):
-            self._on_torque(message, now)
-        elif isinstance(message, ControlCommand):
-            self._on_control(message, now)
+        self._on_control(message, peer, now)
 
     def _on_torque(self, command: TorqueCommand, now: float) -> None:
         # A TORQUE older than the one applied (reordered on the way) is ignored: it neither
@@ -204,7 +204,7 @@ class SimRobot:
             self._tick()
             self._stream(now)
 
-    def _on_control(self, command: ControlCommand, now: float) -> None:
+    def _on_control(self, command: ControlCommand, peer: Peer, now: float) -> None:
         result = AckResult.OK
         kind = command.kind
         if kind is MessageType.ARM:
@@ -228,12 +228,10 @@ class SimRobot:
             self.status = RobotStatus.NONE
             self._place_initial()
         self.epoch = command.seq
-        live = self.sessions.live
-        assert live is not None
         if self.config.lockstep:
             # Before the ACK, so that a host holding the ACK holds the new state's frame too.
             self._stream(now)
-        self._ack(command, result, live, now)
+        self._ack(command, result, peer, now)
 
     def _ack(self, command: ControlCommand, result: AckResult, to: Peer, now: float) -> None:
         ack = Ack(self._next_seq(), self._timestamp_us(), command.seq, command.kind, result,
