@@ -309,7 +309,8 @@ def run_sim_robot(
     allow_remote: bool = False,
 ) -> None:
     """Serves ``config``'s simulated robot on ``listen_url`` until ``max_wall_s`` has passed,
-    after printing ``listening URL`` (with the actual port) to ``out`` (stdout by default).
+    after printing ``listening URL`` (with the actual port) to ``out`` (stdout by default); at
+    the end the frames it rejected, by reason, go to stderr.
 
     A ``listen_url`` reachable from other machines (not a loopback address) needs
     ``allow_remote`` and prints a warning to stderr: whoever can reach the port can then open a
@@ -330,6 +331,13 @@ def run_sim_robot(
     try:
         url = transport.local_url if isinstance(transport, UdpTransport) else listen_url
         print(f"listening {url}", file=out or sys.stdout, flush=True)
-        SimRobot(transport, config).serve(max_wall_s)
+        robot = SimRobot(transport, config)
+        try:
+            robot.serve(max_wall_s)
+        finally:
+            if robot.decoder.rejected:
+                rejected = {r.value: n for r, n in sorted(robot.decoder.rejected.items(),
+                                                          key=lambda item: item[0].value)}
+                print(f"frames rejected: {rejected}", file=sys.stderr, flush=True)
     finally:
         transport.close()

@@ -33,7 +33,8 @@ Address = tuple[str, int]
 """A UDP address, ``(host, port)``."""
 
 DEFAULT_BAUD = 2_000_000
-"""Serial line rate: one SENSOR frame (156 bytes) per ms needs about 1.7 Mbaud with 8N1."""
+"""Serial line rate: one SENSOR frame (170 bytes, 186 with a MAC, + 3 of COBS and delimiter) per
+ms needs 1.73 (1.89) Mbaud with 8N1."""
 
 
 class Transport(abc.ABC):
