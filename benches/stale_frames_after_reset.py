@@ -6,9 +6,10 @@ Starts ``pmrl sim-robot --start robot`` (real time, 1 kHz, on UDP loopback) and 
 posture), RESET, ARM, and one ``read()`` — the frame a trial would start from. After a RESET the
 robot's clock restarts at 0 and stands still until ARM, so that frame's timestamp must be a few
 ms at most; a frame stamped later than ``--ticks`` minus 5 ms predates the RESET: stale. Prints
-the count, and the frames the driver dropped and counted, by reason.
+the count, the timestamps of the first frames (0.0 ms: sampled after the RESET but before the
+ARM, while the robot was held), and the frames the driver dropped and counted, by reason.
 
-Run: python benches/stale_frames_after_reset.py --cycles 20
+Run: python benches/stale_frames_after_reset.py --cycles 50
 """
 
 from __future__ import annotations
@@ -25,7 +26,9 @@ ZERO = (0.0, 0.0, 0.0, 0.0)
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cycles", type=int, default=20, help="RESET/ARM cycles")
-    parser.add_argument("--ticks", type=int, default=200, help="ticks walked before each RESET")
+    # 100 ticks: the limp robot's knee stays inside its joint limit (after about 210 ticks it
+    # passes 2.4 rad and the driver trips, rightly, which would hide what is measured here).
+    parser.add_argument("--ticks", type=int, default=100, help="ticks walked before each RESET")
     parser.add_argument("--watchdog-ms", type=float, default=500.0,
                         help="robot watchdog and host stale limit [ms] (a loaded machine)")
     args = parser.parse_args()
