@@ -391,8 +391,7 @@ def decode(data: bytes, received_s: float = 0.0, key: bytes | None = None) -> Me
         message_type = MessageType(kind)
     except ValueError:
         raise FrameError(RejectReason.UNKNOWN_TYPE, f"type byte {kind:#04x}") from None
-    message = _payload(message_type, seq, timestamp_us, body[HEADER.size : end], received_s)
-    return dataclasses.replace(message, session=session) if session else message
+    return _payload(message_type, seq, timestamp_us, session, body[HEADER.size : end], received_s)
 
 
 def _check_tag(body: memoryview, end: int, key: bytes | None) -> None:
@@ -417,7 +416,8 @@ def _layout(kind: MessageType, payload: memoryview, layout: struct.Struct) -> tu
 
 
 def _payload(
-    kind: MessageType, seq: int, timestamp_us: int, payload: memoryview, received_s: float
+    kind: MessageType, seq: int, timestamp_us: int, session: int, payload: memoryview,
+    received_s: float,
 ) -> Message:
     if kind is MessageType.SENSOR:
         *values, command_seq, epoch, contacts, status = _layout(kind, payload, SENSOR_PAYLOAD)
@@ -436,7 +436,7 @@ def _payload(
             hip_position=tuple(values[8:10]),  # type: ignore[arg-type]
             hip_velocity=tuple(values[10:12]),  # type: ignore[arg-type]
             applied_torques=tuple(values[12:16]),  # type: ignore[arg-type]
-            command_seq=command_seq, status=RobotStatus(status), epoch=epoch,
+            command_seq=command_seq, status=RobotStatus(status), epoch=epoch, session=session,
             received_s=received_s,
         )
     if kind is MessageType.TORQUE:
@@ -445,7 +445,7 @@ def _payload(
             raise FrameError(RejectReason.BAD_PAYLOAD, f"non-finite torque in {torques}")
         if flags & ~0x01:
             raise FrameError(RejectReason.BAD_PAYLOAD, f"reserved torque flag bits {flags:#x}")
-        return TorqueCommand(seq, timestamp_us, tuple(torques), TorqueFlags(flags))  # type: ignore[arg-type]
+        return TorqueCommand(seq, timestamp_us, tuple(torques), TorqueFlags(flags), session)  # type: ignore[arg-type]
     if kind is MessageType.ACK:
         acked_seq, acked_kind, result, status = _layout(kind, payload, ACK_PAYLOAD)
         try:
@@ -457,9 +457,9 @@ def _payload(
             ) from None
         if status & ~_STATUS_BITS:
             raise FrameError(RejectReason.BAD_PAYLOAD, f"reserved status bits {status:#x}")
-        return Ack(seq, timestamp_us, acked_seq, acked, outcome, RobotStatus(status))
+        return Ack(seq, timestamp_us, acked_seq, acked, outcome, RobotStatus(status), session)
     _layout(kind, payload, struct.Struct("<"))
-    return ControlCommand(kind, seq, timestamp_us)
+    return ControlCommand(kind, seq, timestamp_us, session)
 
 
 class FrameDecoder:
