@@ -190,12 +190,13 @@ def test_a_wrong_mac_from_the_peers_own_link_is_rejected_and_counted():
     with NetworkRobot(link, watchdog=SensorWatchdog(stale_after_s=2.0), key=KEY) as robot:
         robot.arm()
         robot.read()
-        command = dataclasses.replace(robot.last_command or TorqueCommand(0, 0, CLIP),
-                                      seq=(robot._seq + 5) % 2**32, torques=CLIP,
-                                      session=link.robot.sessions.live.id)
-        link.send(encode(command, b"not the key, but 16+ bytes long"))
+        step(robot)
+        assert robot.last_command is not None and link.robot.sessions.live is not None
+        forged = TorqueCommand((robot.last_command.seq + 1) % 2**32, 0, CLIP,
+                               session=link.robot.sessions.live.id)
+        link.send(encode(forged, b"not the key, but 16+ bytes long"))
         assert link.robot.decoder.rejected[RejectReason.BAD_MAC] == 1
-        assert link.robot.applied == (0.0,) * 4
+        assert link.robot.applied == HOST_TORQUES, "the forged torques were not applied"
         assert step(robot).applied_torques == HOST_TORQUES
 
 
