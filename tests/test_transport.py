@@ -70,13 +70,12 @@ def test_udp_frames_cross_the_loopback_both_ways():
     with UdpTransport("127.0.0.1", 0, listen=True) as server:
         with open_transport(server.local_url) as client:
             assert server.recv(0.0) is None
-            server.send(frame)  # no peer yet: dropped, no error
+            server.send(frame)  # no address: dropped, no error
             client.send(frame)
             assert server.recv(1.0) == frame
-            server.send(frame)  # the sender is not confirmed yet: still no peer
-            assert client.recv(0.05) is None
-            server.confirm_peer()
-            server.send(frame[:10])
+            sender = server.last_sender
+            assert sender is not None and client.last_sender is None
+            server.send(frame[:10], sender)
             assert client.recv(1.0) == frame[:10]
             assert client.recv(0.01) is None
 
@@ -113,3 +112,20 @@ def test_serial_stream_resynchronises_after_noise_on_a_pty():
     assert [decode(r) for r in received] == [decode(f) for f in frames]
     assert isinstance(decode(received[0]), SensorFrame)
     assert transport.framing_errors == 1
+
+
+def test_a_client_socket_receives_only_from_the_robots_address():
+    """The host's half of "frames from another address are dropped": the kernel's, for a
+    connected UDP socket (docs/protocol.md, "Sessions")."""
+    frame = encode(sample_sensor_frame())
+    with UdpTransport("127.0.0.1", 0, listen=True) as robot:
+        host = open_transport(robot.local_url)
+        host.send(frame)
+        assert robot.recv(1.0) == frame
+        host_address = robot.last_sender
+        with UdpTransport("127.0.0.1", 0, listen=True) as stranger:
+            stranger.send(frame, host_address)
+            assert host.recv(0.1) is None
+        robot.send(frame, host_address)
+        assert host.recv(1.0) == frame
+        host.close()
