@@ -1,4 +1,9 @@
-"""The `pmrl` command line: thin, it parses arguments, calls the package and prints."""
+"""The `pmrl` command line: thin, it parses arguments, calls the package and prints.
+
+Every command runs in :func:`pmrl._command.run_command`: its setup checks the user's input and
+returns the work to do, so that a user's mistake ends in one line and exit code 2, never a
+traceback.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +13,14 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
+from pmrl._command import (
+    ArgumentParser,
+    Body,
+    finish_training,
+    integer,
+    refuse_configuration_with_resume,
+    run_command,
+)
 from pmrl._fields import field_help
 from pmrl.config import PRESETS, Config, TrialConfig, load_config
 from pmrl.hardware.cli_robot_train import add_robot_train_parser
@@ -18,21 +31,21 @@ _TRIAL_HELP = field_help(TrialConfig)
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with one sub-command per job."""
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog="pmrl", description="Poincaré-map-based reinforcement learning for biped walking."
     )
     commands = parser.add_subparsers(dest="command", required=True)
     demo = commands.add_parser(
         "demo", help="train an RFWR on the 2-D cross function and print the test error"
     )
-    demo.add_argument("--samples", type=int, default=20_000, help="training samples")
-    demo.add_argument("--seed", type=int, default=0, help="seed of the samples and noise")
+    demo.add_argument("--samples", type=integer(1), default=20_000, help="training samples")
+    demo.add_argument("--seed", type=integer(0), default=0, help="seed of the samples and noise")
 
     train = commands.add_parser(
         "train", help="learn to walk: one training run into runs/<run-name>/"
     )
     _add_config_options(train, trials_default_help="the preset's")
-    train.add_argument("--seed", type=int, help=_TRIAL_HELP["seed"])
+    train.add_argument("--seed", type=integer(0), help=_TRIAL_HELP["seed"])
     train.add_argument("--out", default="runs", help="directory of run directories")
     train.add_argument(
         "--run-name", help="name of the run directory (default: <preset>-seed<N>-<time>)"
@@ -47,12 +60,14 @@ def build_parser() -> argparse.ArgumentParser:
         "reproduce", help="the paper's experiment: several seeds in parallel, with a summary"
     )
     _add_config_options(reproduce, trials_default_help="the preset's")
-    reproduce.add_argument("--seeds", type=int, default=10, help="number of seeds (0, 1, ...)")
+    reproduce.add_argument(
+        "--seeds", type=integer(1), default=10, help="number of seeds (0, 1, ...)"
+    )
     reproduce.add_argument(
         "--out", help="output directory (default: runs/reproduce-<preset>-<time>)"
     )
     reproduce.add_argument(
-        "--jobs", type=int, help="processes run at once (default: the machine's cores)"
+        "--jobs", type=integer(1), help="processes run at once (default: the machine's cores)"
     )
     add_sim_robot_parser(commands)
     add_robot_train_parser(commands)
@@ -62,21 +77,30 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `pmrl` script; returns the process exit code."""
     args = build_parser().parse_args(argv)
-    if args.command == "demo":
-        from pmrl.demo import run_demo
+    return run_command(args.command, lambda: _setup(args))
 
-        if args.samples < 1:
-            raise SystemExit("pmrl demo: --samples must be >= 1")
-        run_demo(samples=args.samples, seed=args.seed)
-        return 0
+
+def _setup(args: argparse.Namespace) -> Body | int:
+    """The checked work of the command ``args`` name (see :func:`pmrl._command.run_command`)."""
+    if args.command == "demo":
+        return _demo(args)
     if args.command == "train":
         return _train(args)
     if args.command == "robot-train":
-        return int(args.run(args))
+        return args.run(args)
     if args.command == "sim-robot":
-        run_sim_robot_command(args)
-        return 0
+        return lambda: run_sim_robot_command(args) or 0
     return _reproduce(args)
+
+
+def _demo(args: argparse.Namespace) -> Body:
+    from pmrl.demo import run_demo
+
+    def body() -> int:
+        run_demo(samples=args.samples, seed=args.seed)
+        return 0
+
+    return body
 
 
 def _add_config_options(parser: argparse.ArgumentParser, *, trials_default_help: str) -> None:
@@ -88,7 +112,7 @@ def _add_config_options(parser: argparse.ArgumentParser, *, trials_default_help:
     )
     parser.add_argument(
         "--trials",
-        type=int,
+        type=integer(1),
         help=f"{_TRIAL_HELP['n_trials']} (default: {trials_default_help})",
     )
 
@@ -111,42 +135,43 @@ def _with_trial(config: Config, trial: dict[str, Any]) -> dict[str, Any]:
     return data
 
 
-def _train(args: argparse.Namespace) -> int:
-    from pmrl.trainer import TrainingInterrupted, train
+def _train(args: argparse.Namespace) -> Body:
+    from pmrl.trainer import train
 
-    try:
-        if args.resume is not None:
-            given = [f"--{n}" for n in ("config", "trials", "seed", "run_name") if getattr(args, n)]
-            if given:
-                raise SystemExit(f"pmrl train: --resume takes no {', '.join(given)}")
-            result = train(resume=args.resume)
-        else:
-            config = _config(args, args.seed)
-            name = args.run_name or f"{args.preset}-seed{config.trial.seed}-{_stamp()}"
-            result = train(config, out_dir=args.out, run_name=name)
-    except TrainingInterrupted as stop:
-        print(f"stopped after trial {stop.completed_trials} (saved in {stop.run_dir})")
-        print(f"continue with: pmrl train --resume {stop.run_dir}")
-        return 130
-    print(f"run: {result.run_dir}")
-    print(f"learning curve: {result.curve_png}")
-    print(result.verdict())
-    return 0
+    refuse_configuration_with_resume(args, ("config", "trials", "seed", "run_name"))
+    if args.resume is not None:
+        return lambda: finish_training(lambda: train(resume=args.resume), "pmrl train --resume")
+    config = _config(args, args.seed)
+    walker = _walker(config)
+    name = args.run_name or f"{args.preset}-seed{config.trial.seed}-{_stamp()}"
+    return lambda: finish_training(
+        lambda: train(config, out_dir=args.out, run_name=name, walker=walker),
+        "pmrl train --resume",
+    )
 
 
-def _reproduce(args: argparse.Namespace) -> int:
+def _reproduce(args: argparse.Namespace) -> Body:
     from pmrl.reproduce import SUMMARY_JSON, reproduce
 
-    if args.seeds < 1:
-        raise SystemExit("pmrl reproduce: --seeds must be >= 1")
     config = _config(args, None)
+    _walker(config)
     out = args.out or f"runs/reproduce-{args.preset}-{_stamp()}"
     seeds = list(range(config.trial.seed, config.trial.seed + args.seeds))
 
     def done(summary: Any) -> None:
         print(f"seed {summary.seed} done in {summary.wall_s:.1f} s", file=sys.stderr, flush=True)
 
-    summaries = reproduce(config, seeds, out, jobs=args.jobs, on_done=done)
+    def body() -> int:
+        summaries = reproduce(config, seeds, out, jobs=args.jobs, on_done=done)
+        _print_summaries(summaries, config)
+        print(f"summary: {out}/{SUMMARY_JSON}")
+        print(f"curves: {out}/curves.png")
+        return 0
+
+    return body
+
+
+def _print_summaries(summaries: Sequence[Any], config: Config) -> None:
     print(f"{'seed':>4} {'first success':>13} {'final walk [s]':>14} "
           f"{'V':>5} {'A':>5} {'f1':>5} {'f2':>5} {'wall [s]':>8}")
     for s in summaries:
@@ -164,9 +189,16 @@ def _reproduce(args: argparse.Namespace) -> int:
         f"{walked}/{n} seeds had a successful trial within {config.trial.n_trials} trials; "
         f"the final greedy policy of {final}/{n} walks to the limit"
     )
-    print(f"summary: {out}/{SUMMARY_JSON}")
-    print(f"curves: {out}/curves.png")
-    return 0
+
+
+def _walker(config: Config) -> Any:
+    """The simulated walker of ``config``: checks its walker keys before anything is written."""
+    from pmrl._core import Walker
+
+    try:
+        return Walker(config=config.walker)
+    except (ValueError, TypeError) as error:
+        raise ValueError(f"walker table: {error}") from None
 
 
 def _stamp() -> str:

@@ -270,13 +270,41 @@ class PoincareLearner:
 
     @classmethod
     def from_dict(cls, state: dict[str, Any]) -> PoincareLearner:
-        """The learner saved by :meth:`to_dict`; refuses other checkpoint formats."""
+        """The learner saved by :meth:`to_dict`. Other checkpoint formats and malformed state
+        (not a dict, a missing or partial config, models that are not bytes of RFWR models of
+        the config's shapes) are refused with a ValueError or TypeError naming what is wrong."""
+        if not isinstance(state, dict):
+            raise TypeError(
+                f"learner checkpoint is a {type(state).__name__}: expected the dict of to_dict()"
+            )
         if state.get("format") != CHECKPOINT_FORMAT:
             raise ValueError(
                 f"learner checkpoint format = {state.get('format')!r}: expected {CHECKPOINT_FORMAT}"
             )
-        learner = cls(LearnerConfig.from_dict(state["config"]))
-        learner._restore_models(state["models"])
+        config, models = state.get("config"), state.get("models")
+        if not isinstance(config, dict):
+            raise TypeError(
+                f"learner checkpoint config is a {type(config).__name__}: expected a dict of "
+                "LearnerConfig fields"
+            )
+        missing = [f.name for f in dataclasses.fields(LearnerConfig) if f.name not in config]
+        if missing:
+            raise ValueError(f"learner checkpoint config lacks {missing}: expected every field")
+        if not isinstance(models, dict):
+            raise TypeError(
+                f"learner checkpoint models is a {type(models).__name__}: expected a dict of "
+                f"bytes by name {_MODEL_NAMES}"
+            )
+        unknown = sorted(str(name) for name in models if name not in _MODEL_NAMES)
+        if unknown:
+            raise ValueError(f"learner checkpoint models {unknown}: expected only {_MODEL_NAMES}")
+        for name, blob in models.items():
+            if not isinstance(blob, (bytes, bytearray)):
+                raise TypeError(
+                    f"learner checkpoint model {name!r} is a {type(blob).__name__}: expected bytes"
+                )
+        learner = cls(LearnerConfig.from_dict(config))
+        learner._restore_models({name: bytes(blob) for name, blob in models.items()})
         return learner
 
     def __getstate__(self) -> dict[str, Any]:

@@ -27,11 +27,11 @@ models' bytes, the generator's state and the trial index, and each trial starts 
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import datetime
 import os
 import time
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Protocol
@@ -39,12 +39,12 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from pmrl import _checkpoint
+from pmrl._checkpoint import CheckpointWarning
 from pmrl._core import Walker as SimulatedWalker
 from pmrl._progress import Progress
+from pmrl._run_files import RecordSpec, RunFiles
 from pmrl.config import Config, TrialConfig, load_config
 from pmrl.learner import PoincareLearner, SectionTransition
-from pmrl.report._files import atomic_open, write_csv
 
 CONFIG_NAME = "config.toml"
 TRIALS_NAME = "trials.csv"
@@ -312,37 +312,16 @@ def train(
     Ctrl-C raises :class:`TrainingInterrupted` once the last complete trial is saved.
     """
     if resume is not None:
-        run_dir = Path(resume)
-        state = _checkpoint.load(run_dir)
-        saved = Config.from_dict(state["config"])
-        walker = _make_walker(saved) if walker is None else walker
-        if config is not None and _resolved(config, _make_walker(config)) != saved:
-            raise ValueError(f"config differs from the one saved in {run_dir}: resume takes none")
-        config = saved
-        learner: PoincareLearner = state["learner"]
-        rng: np.random.Generator = state["rng"]
-        records = [TrialRecord(**row) for row in state["records"]]
-        evaluations = [Evaluation(**row) for row in state["evaluations"]]
-        write_csv(run_dir / TRIALS_NAME, TrialRecord.csv_header(), (r.csv_row() for r in records))
+        run, config, walker, learner, rng = _reopen_run(Path(resume), config, walker)
     else:
-        config = load_config("sim") if config is None else config
-        if not isinstance(config, Config):
-            raise TypeError(f"config = {config!r}: expected a pmrl.Config (see pmrl.load_config)")
-        walker = _make_walker(config) if walker is None else walker
-        config = _resolved(config, walker)
-        run_dir = _new_run_dir(Path(out_dir), run_name or _default_run_name(config))
-        with atomic_open(run_dir / CONFIG_NAME, "w") as file:
-            file.write(config.to_toml())
-        write_csv(run_dir / TRIALS_NAME, TrialRecord.csv_header(), [])
-        learner = PoincareLearner(config.learner)
-        rng = np.random.default_rng(config.trial.seed)
-        records, evaluations = [], []
-        _save(run_dir, config, learner, rng, records, evaluations)
+        run, config, walker, learner, rng = _create_run(config, walker, Path(out_dir), run_name)
+    run_dir = run.run_dir
+    records: list[TrialRecord] = run.records[TRIALS_NAME]
+    evaluations: list[Evaluation] = run.records[EVALUATIONS_NAME]
     limits = config.trial
     bar = Progress(limits.n_trials) if progress else None
     try:
-        with open(run_dir / TRIALS_NAME, "a", newline="") as trials_csv:
-            rows = csv.writer(trials_csv, lineterminator="\n")
+        with run:
             for trial in range(len(records) + 1, limits.n_trials + 1):
                 started = time.perf_counter()
                 sigma = config.schedule(trial)
@@ -362,9 +341,7 @@ def train(
                     **{f.name: getattr(outcome, f.name) for f in dataclasses.fields(TrialOutcome)},
                 )
                 records.append(record)
-                rows.writerow(record.csv_row())
-                trials_csv.flush()
-                _save(run_dir, config, learner, rng, records, evaluations)
+                _save(run, config, learner, rng, records, evaluations)
                 if bar is not None:
                     bar.update(
                         trial,
@@ -375,8 +352,7 @@ def train(
                     )
     except KeyboardInterrupt:
         # Memory may be mid-trial; the checkpoint on disk is the last complete trial.
-        completed = _checkpoint.load(run_dir)["completed_trials"]
-        raise TrainingInterrupted(run_dir, completed) from None
+        raise TrainingInterrupted(run_dir, run.completed_trials) from None
     finally:
         if bar is not None:
             bar.close()
@@ -429,28 +405,83 @@ def _evaluates_after(trial: int, limits: TrialConfig) -> bool:
 
 
 def _save(
-    run_dir: Path,
+    run: RunFiles,
     config: Config,
     learner: PoincareLearner,
     rng: np.random.Generator,
     records: Sequence[TrialRecord],
     evaluations: Sequence[Evaluation],
 ) -> None:
-    """Checkpoint after ``len(records)`` complete trials, and the evaluations table beside it."""
-    write_csv(
-        run_dir / EVALUATIONS_NAME,
-        [f.name for f in dataclasses.fields(Evaluation)],
-        ([_csv_value(v) for v in dataclasses.astuple(e)] for e in evaluations),
-    )
-    _checkpoint.save(
-        run_dir,
+    """Append the new records and evaluations, then checkpoint after ``len(records)`` trials."""
+    run.save(
         config=config.to_dict(),
         learner=learner,
         rng=rng,
+        records={TRIALS_NAME: records, EVALUATIONS_NAME: evaluations},
         completed_trials=len(records),
-        records=[dataclasses.asdict(r) for r in records],
-        evaluations=[dataclasses.asdict(e) for e in evaluations],
     )
+
+
+def _record_files() -> dict[str, RecordSpec]:
+    """The record files a run appends to, one row per trial or per greedy evaluation."""
+    evaluation_columns = tuple(f.name for f in dataclasses.fields(Evaluation))
+    return {
+        TRIALS_NAME: RecordSpec(TrialRecord, tuple(TrialRecord.csv_header())),
+        EVALUATIONS_NAME: RecordSpec(Evaluation, evaluation_columns),
+    }
+
+
+_Opened = tuple[RunFiles, Config, Walker, PoincareLearner, np.random.Generator]
+"""A run held for training: its files, resolved configuration, walker, learner and generator."""
+
+
+def _create_run(
+    config: Config | None, walker: Walker | None, out_dir: Path, run_name: str | None
+) -> _Opened:
+    config = load_config("sim") if config is None else config
+    if not isinstance(config, Config):
+        raise TypeError(f"config = {config!r}: expected a pmrl.Config (see pmrl.load_config)")
+    walker = _make_walker(config) if walker is None else walker
+    config = _resolved(config, walker)
+    name = run_name or _default_run_name(config)
+    run = RunFiles.create(out_dir, name, _record_files(), CONFIG_NAME)
+    try:
+        return _begin(run, config, walker)
+    except BaseException:
+        run.close()
+        raise
+
+
+def _reopen_run(run_dir: Path, config: Config | None, walker: Walker | None) -> _Opened:
+    """The run in ``run_dir`` at its newest usable checkpoint, its record files cut to it; a
+    directory without a checkpoint (a run killed before its first) starts again from trial 1."""
+    run = RunFiles.reopen(run_dir, _record_files(), CONFIG_NAME)
+    try:
+        saved = run.saved_config()
+        walker = _make_walker(saved) if walker is None else walker
+        if config is not None and _resolved(config, _make_walker(config)) != saved:
+            raise ValueError(f"config differs from the one saved in {run_dir}: resume takes none")
+        if run.state is None:
+            warnings.warn(
+                f"{os.fspath(run_dir)!r} holds no checkpoint (stopped before its first): "
+                "starting it again from trial 1",
+                CheckpointWarning,
+                stacklevel=3,
+            )
+            return _begin(run, _resolved(saved, walker), walker)
+        return run, saved, walker, run.state["learner"], run.state["rng"]
+    except BaseException:
+        run.close()
+        raise
+
+
+def _begin(run: RunFiles, config: Config, walker: Walker) -> _Opened:
+    """A run's first checkpoint: ``config.toml``, empty record files, the untrained learner."""
+    run.start(config.to_toml())
+    learner = PoincareLearner(config.learner)
+    rng = np.random.default_rng(config.trial.seed)
+    _save(run, config, learner, rng, [], [])
+    return run, config, walker, learner, rng
 
 
 def _limit_text(walker_config: dict[str, Any]) -> str:
@@ -464,16 +495,6 @@ def _limit_text(walker_config: dict[str, Any]) -> str:
 def _default_run_name(config: Config) -> str:
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%d-%H%M%S")
     return f"seed{config.trial.seed}-{stamp}"
-
-
-def _new_run_dir(out_dir: Path, run_name: str) -> Path:
-    run_dir = out_dir / run_name
-    if run_dir.exists():
-        raise FileExistsError(
-            f"run directory {os.fspath(run_dir)!r} exists: choose another run name, or resume it"
-        )
-    run_dir.mkdir(parents=True)
-    return run_dir
 
 
 def _csv_value(value: Any) -> Any:

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
+from typing import Any
 
 
 def add_robot_train_parser(commands: argparse._SubParsersAction) -> None:
     """Adds the ``robot-train`` sub-command to ``commands``."""
+    from pmrl._command import integer
     from pmrl.config import PRESETS
 
     parser = commands.add_parser(
@@ -16,8 +19,9 @@ def add_robot_train_parser(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--preset", choices=PRESETS, default="robot",
                         help="shipped configuration to start from")
     parser.add_argument("--config", metavar="FILE", help="TOML file overriding any field")
-    parser.add_argument("--seed", type=int, help="seed of the run (default: the preset's)")
-    parser.add_argument("--trials", type=int, help="number of trials (default: the preset's)")
+    parser.add_argument("--seed", type=integer(0), help="seed of the run (default: the preset's)")
+    parser.add_argument("--trials", type=integer(1),
+                        help="number of trials (default: the preset's)")
     parser.add_argument("--out", default="runs", help="directory of run directories")
     parser.add_argument("--run-name", help="run directory name (default: robot-seed<N>-<time>)")
     parser.add_argument("--resume", metavar="RUN_DIR",
@@ -25,36 +29,31 @@ def add_robot_train_parser(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--auto-reset", action="store_true",
                         help="reset the robot by its RESET command between trials (simulated "
                              "robot) instead of prompting the operator")
-    parser.add_argument("--retries", type=int, default=3,
+    parser.add_argument("--retries", type=integer(0), default=3,
                         help="reconnect-and-resume attempts after a lost link or a safety trip")
     parser.set_defaults(run=run_robot_train_command)
 
 
-def run_robot_train_command(args: argparse.Namespace) -> int:
-    """Runs ``pmrl robot-train`` with parsed ``args``; returns the exit code."""
+def run_robot_train_command(args: argparse.Namespace) -> Callable[[], int]:
+    """Checks the parsed ``args`` of ``pmrl robot-train`` and returns the run (see
+    :func:`pmrl._command.run_command`): its lost links and safety trips end in one line."""
+    from pmrl._command import CommandError, finish_training, refuse_configuration_with_resume
     from pmrl.cli import _config
     from pmrl.hardware.robot_train import LINK_ERRORS, robot_train
-    from pmrl.trainer import TrainingInterrupted
 
-    try:
-        if args.resume is not None:
-            given = [f"--{n}" for n in ("config", "trials", "seed", "run_name") if getattr(args, n)]
-            if given:
-                raise SystemExit(f"pmrl robot-train: --resume takes no {', '.join(given)}")
-            config = None
-        else:
-            config = _config(args, args.seed)
-        result = robot_train(
-            args.robot, config, out_dir=args.out, run_name=args.run_name, resume=args.resume,
-            auto_reset=args.auto_reset, retries=args.retries, progress=True,
-        )
-    except TrainingInterrupted as stop:
-        print(f"stopped after trial {stop.completed_trials} (saved in {stop.run_dir})")
-        print(f"continue with: pmrl robot-train --robot {args.robot} --resume {stop.run_dir}")
-        return 130
-    except (ValueError, *LINK_ERRORS) as error:
-        raise SystemExit(f"pmrl robot-train: {type(error).__name__}: {error}") from None
-    print(f"run: {result.run_dir}")
-    print(f"learning curve: {result.curve_png}")
-    print(result.verdict())
-    return 0
+    refuse_configuration_with_resume(args, ("config", "trials", "seed", "run_name"))
+    config = None if args.resume is not None else _config(args, args.seed)
+
+    def run() -> Any:
+        try:
+            return robot_train(
+                args.robot, config, out_dir=args.out, run_name=args.run_name, resume=args.resume,
+                auto_reset=args.auto_reset, retries=args.retries, progress=True,
+            )
+        except EOFError:
+            raise CommandError("stdin was closed while waiting for the operator to reset the "
+                               "robot: run it from a terminal, or use --auto-reset") from None
+        except (ValueError, *LINK_ERRORS) as error:
+            raise CommandError(f"{type(error).__name__}: {error}") from None
+
+    return lambda: finish_training(run, f"pmrl robot-train --robot {args.robot} --resume")

@@ -1,0 +1,147 @@
+"""The frame every ``pmrl`` command runs in: a user's mistake ends it with one line and exit code 2.
+
+:func:`run_command` runs a command in two phases. Its ``setup`` reads and checks what the user
+gave (flag values, the configuration file and its keys, the walker those keys build) and returns
+the ``body`` that does the work, or an exit code when there is nothing more to do. A ValueError,
+TypeError or OSError out of ``setup`` is the user's mistake: a bad flag value, an unknown or
+ill-typed configuration key, a missing file. Out of ``body`` only the failures a run expects
+from its surroundings count as the user's: the run directory's (a taken run name, a run in use by
+another process, a damaged checkpoint, an edited ``config.toml``), an OSError (a full disk, a
+read-only directory) and a :class:`CommandError` the body raises itself (a lost robot link). Each
+is printed as one line ``pmrl <command>: <message>`` on stderr, and the command exits with code 2;
+anything else is a bug and keeps its traceback. A ``SystemExit`` with a message, the standard
+library's way to end a script with an error, gets the same exit code. Warnings (a fall-back to
+the previous checkpoint) are printed as one line, too. :class:`ArgumentParser` makes argparse's
+own errors one line with the same exit code.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from collections.abc import Callable, Sequence
+from typing import Any, NoReturn, TextIO
+
+from pmrl._checkpoint import CheckpointError
+from pmrl._run_files import RunConfigError
+
+USER_ERROR_EXIT = 2
+"""Exit code of a command stopped by a user's mistake (argparse's own)."""
+
+Body = Callable[[], int]
+"""The work of a command once its setup checked the user's input; returns the exit code."""
+
+
+class CommandError(Exception):
+    """A failure a command's body expects and reports as one line (exit code 2)."""
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse's parser, with its errors as one line (no usage block) and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``<prog>: <message>`` and exit with :data:`USER_ERROR_EXIT`."""
+        self.exit(USER_ERROR_EXIT, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
+def integer(minimum: int) -> Callable[[str], int]:
+    """An argparse ``type``: an integer at least ``minimum``; the error names the text given."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text, 10)
+        except ValueError:
+            value = None
+        if value is None or value < minimum:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= {minimum}")
+        return value
+
+    parse.__name__ = f"integer >= {minimum}"
+    return parse
+
+
+def refuse_configuration_with_resume(args: argparse.Namespace, names: Sequence[str]) -> None:
+    """Raise :class:`CommandError` if ``--resume`` is given with any of the options ``names``
+    (a resumed run keeps its saved configuration). An option counts as given when it is not
+    None, so that ``--seed 0`` is refused like any other seed."""
+    if getattr(args, "resume", None) is None:
+        return
+    given = [f"--{name.replace('_', '-')}" for name in names if getattr(args, name) is not None]
+    if given:
+        raise CommandError(
+            f"--resume takes no {', '.join(given)}: a resumed run keeps the configuration saved "
+            "in its run directory"
+        )
+
+
+def finish_training(train: Callable[[], Any], resume_command: str) -> int:
+    """Run ``train`` (a call of :func:`pmrl.train` or :func:`pmrl.hardware.robot_train`) and
+    print where the run is and its verdict; after Ctrl-C, how to continue (exit code 130)."""
+    from pmrl.trainer import TrainingInterrupted
+
+    try:
+        result = train()
+    except TrainingInterrupted as stop:
+        print(f"stopped after trial {stop.completed_trials} (saved in {stop.run_dir})")
+        print(f"continue with: {resume_command} {stop.run_dir}")
+        return 130
+    print(f"run: {result.run_dir}")
+    print(f"learning curve: {result.curve_png}")
+    print(result.verdict())
+    return 0
+
+
+def run_command(
+    command: str, setup: Callable[[], Body | int], *, stderr: TextIO | None = None
+) -> int:
+    """Run ``pmrl <command>`` as the module docstring says; returns the exit code."""
+    stream = sys.stderr if stderr is None else stderr
+    prefix = f"pmrl {command}"
+    with warnings.catch_warnings():
+        warnings.showwarning = _one_line_warnings(prefix, stream)
+        try:
+            body = setup()
+        except (ValueError, TypeError, OSError, CommandError) as error:
+            return _fail(prefix, error, stream)
+        except SystemExit as stop:
+            return _exit(stop, stream)
+        if isinstance(body, int):
+            return body
+        try:
+            return body()
+        except (CheckpointError, RunConfigError, OSError, CommandError) as error:
+            return _fail(prefix, error, stream)
+        except SystemExit as stop:
+            return _exit(stop, stream)
+
+
+def message_of(error: BaseException) -> str:
+    """The one-line message of a user's mistake (an OSError as ``file: reason``)."""
+    if isinstance(error, OSError):
+        if error.filename is not None and error.strerror:
+            return f"{error.filename}: {error.strerror}"
+        if error.strerror:
+            return str(error.strerror)
+    text = str(error)
+    return text if text else type(error).__name__
+
+
+def _fail(prefix: str, error: BaseException, stream: TextIO) -> int:
+    line = " ".join(message_of(error).split())
+    print(f"{prefix}: {line}", file=stream, flush=True)
+    return USER_ERROR_EXIT
+
+
+def _exit(stop: SystemExit, stream: TextIO) -> int:
+    if isinstance(stop.code, str):
+        print(" ".join(stop.code.split()), file=stream, flush=True)
+        return USER_ERROR_EXIT
+    raise stop
+
+
+def _one_line_warnings(prefix: str, stream: TextIO) -> Callable[..., None]:
+    def show(message: Warning | str, category: type[Warning], *_: Any, **__: Any) -> None:
+        print(f"{prefix}: warning: {' '.join(str(message).split())}", file=stream, flush=True)
+
+    return show

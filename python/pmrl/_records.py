@@ -1,0 +1,184 @@
+"""Record files a run appends to, one CSV row per record, whose contents a checkpoint vouches for.
+
+A :class:`RecordFile` (``trials.csv``, ``evaluations.csv``) holds a header row, then one row per
+record, a frozen dataclass: its fields in declaration order, floats written with ``repr`` so they
+read back bit-identically, ``None`` as an empty cell. It keeps the sha256 of every byte written,
+so that a checkpoint can say how much of the file it covers (:meth:`RecordFile.covered`). A
+resume reopens it (:meth:`RecordFile.reopen`): the file must still hold those bytes unchanged;
+what follows them (the rows of a trial whose checkpoint was never written) is cut off; the
+covered rows are read back into records, typed by the dataclass's annotations and checked to
+write back to exactly the same text. So the files are generic over the record's fields: a new
+column needs no change here.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import hashlib
+import io
+import os
+import types
+import typing
+from collections.abc import Sequence
+from pathlib import Path
+from typing import IO, Any
+
+from pmrl._checkpoint import CheckpointError, covered
+
+
+class RecordFile:
+    """One appended record file of a run, open for appending by the process that holds the run."""
+
+    def __init__(
+        self, path: Path, record_type: type, file: IO[bytes], hasher: Any, rows: int, size: int
+    ) -> None:
+        self.path = path
+        self._record_type = record_type
+        self._file = file
+        self._hasher = hasher
+        self._rows = rows
+        self._size = size
+
+    @classmethod
+    def create(cls, path: Path, record_type: type, header: Sequence[str]) -> RecordFile:
+        """A new (or emptied) file at ``path`` holding only the ``header`` row."""
+        _check_header(record_type, header)
+        file = open(path, "wb")  # noqa: SIM115 (the RecordFile owns it until close)
+        table = cls(path, record_type, file, hashlib.sha256(), 0, 0)
+        table._write(_csv_line(header))
+        return table
+
+    @classmethod
+    def reopen(
+        cls, path: Path, record_type: type, header: Sequence[str], appended: dict[str, Any]
+    ) -> tuple[RecordFile, list[Any]]:
+        """The file at ``path`` cut to what the checkpoint's ``appended`` table covers, and the
+        records it holds; :class:`CheckpointError` if it no longer holds them."""
+        prefix = verified_prefix(path, appended)
+        records = _parse(path, record_type, header, prefix)
+        with open(path, "r+b") as file:
+            file.truncate(len(prefix))
+        hasher = hashlib.sha256(prefix)
+        table = cls(path, record_type, open(path, "ab"), hasher, len(records), len(prefix))
+        return table, records
+
+    @property
+    def rows(self) -> int:
+        """Records in the file (the header not counted)."""
+        return self._rows
+
+    def append(self, records: Sequence[Any]) -> None:
+        """Append the records of ``records`` not yet in the file (those after :attr:`rows`)."""
+        for record in records[self._rows:]:
+            self._write(_csv_line(_cells(record)))
+            self._rows += 1
+
+    def sync(self) -> None:
+        """Flush what was appended to the disk (before a checkpoint that covers it)."""
+        self._file.flush()
+        os.fsync(self._file.fileno())
+
+    def covered(self) -> dict[str, Any]:
+        """What a checkpoint written now covers of this file: bytes, rows and their sha256."""
+        return {"bytes": self._size, "rows": self._rows, "sha256": self._hasher.hexdigest()}
+
+    def close(self) -> None:
+        """Flush and close the file."""
+        self._file.close()
+
+    def _write(self, data: bytes) -> None:
+        self._file.write(data)
+        self._hasher.update(data)
+        self._size += len(data)
+
+
+def verified_prefix(path: Path, appended: dict[str, Any]) -> bytes:
+    """The bytes of ``path`` a checkpoint's ``appended`` table covers, checked by their sha256."""
+    entry = covered(appended, path.name)
+    try:
+        with open(path, "rb") as file:
+            prefix = file.read(entry["bytes"])
+    except FileNotFoundError:
+        raise CheckpointError(
+            f"{os.fspath(path)!r} is missing: the checkpoint covers {entry['rows']} rows of it"
+        ) from None
+    if len(prefix) < entry["bytes"]:
+        raise CheckpointError(
+            f"{os.fspath(path)!r} was cut short: {len(prefix)} bytes, the checkpoint covers "
+            f"{entry['bytes']} ({entry['rows']} rows)"
+        )
+    if hashlib.sha256(prefix).hexdigest() != entry["sha256"]:
+        raise CheckpointError(
+            f"{os.fspath(path)!r} was altered: its first {entry['rows']} rows are not those the "
+            "checkpoint covers"
+        )
+    return prefix
+
+
+def _parse(path: Path, record_type: type, header: Sequence[str], data: bytes) -> list[Any]:
+    try:
+        rows = list(csv.reader(io.StringIO(data.decode("utf-8"), newline="")))
+    except (UnicodeDecodeError, csv.Error) as error:
+        raise CheckpointError(f"{os.fspath(path)!r} does not read as CSV: {error}") from None
+    if not rows or rows[0] != list(header):
+        found = rows[0] if rows else None
+        raise CheckpointError(
+            f"{os.fspath(path)!r} has the columns {found!r}, expected {list(header)!r} (a run of "
+            "another pmrl version cannot be resumed by this one)"
+        )
+    hints = typing.get_type_hints(record_type)
+    fields = dataclasses.fields(record_type)
+    records = []
+    for number, cells in enumerate(rows[1:], start=1):
+        try:
+            if len(cells) != len(fields):
+                raise ValueError(f"{len(cells)} cells, expected {len(fields)}")
+            values = zip(fields, cells, strict=True)
+            record = record_type(**{f.name: _value(text, hints[f.name]) for f, text in values})
+            if _cells(record) != cells:
+                raise ValueError("it does not write back to the same text")
+        except (ValueError, TypeError) as error:
+            raise CheckpointError(
+                f"{os.fspath(path)!r} row {number} is not a {record_type.__name__}: {error}"
+            ) from None
+        records.append(record)
+    return records
+
+
+def _check_header(record_type: type, header: Sequence[str]) -> None:
+    columns = len(dataclasses.fields(record_type))
+    if len(header) != columns:
+        raise TypeError(f"{record_type.__name__} has {columns} fields but {len(header)} columns")
+
+
+def _value(text: str, annotation: Any) -> Any:
+    """The value of the CSV cell ``text`` for a field annotated ``annotation``."""
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
+        inner = [a for a in typing.get_args(annotation) if a is not type(None)]
+        if len(inner) == 1:
+            return None if text == "" else _value(text, inner[0])
+    if annotation is bool:
+        if text not in ("True", "False"):
+            raise ValueError(f"{text!r} is not True or False")
+        return text == "True"
+    if annotation in (int, float, str):
+        return annotation(text)
+    raise TypeError(f"unsupported record field annotation {annotation!r}")
+
+
+def _cells(record: Any) -> list[str]:
+    """The CSV cells of ``record``: its fields in order."""
+    return [_cell(getattr(record, f.name)) for f in dataclasses.fields(record)]
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return ""
+    return repr(float(value)) if isinstance(value, float) else str(value)
+
+
+def _csv_line(cells: Sequence[str]) -> bytes:
+    buffer = io.StringIO(newline="")
+    csv.writer(buffer, lineterminator="\n").writerow(cells)
+    return buffer.getvalue().encode("utf-8")

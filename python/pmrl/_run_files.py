@@ -1,0 +1,325 @@
+"""A run directory held by one process: its lock, its appended record files and its checkpoints.
+
+A run directory holds ``config.toml`` (the resolved configuration), the record files appended
+after each trial (``trials.csv``, ``evaluations.csv``: :class:`~pmrl._records.RecordFile`), the
+checkpoint (``checkpoint.json`` and the one before it, :mod:`pmrl._checkpoint`) and ``run.lock``.
+:class:`RunFiles` is the one way in:
+
+- :meth:`RunFiles.create` makes the directory, or restarts in place one that holds no checkpoint
+  (a run killed before its first); a directory holding a run, or files of anything else, is
+  refused.
+- :meth:`RunFiles.reopen` takes a run back for a resume: the newest usable checkpoint (or, with
+  none, the configuration to start it again), the record files cut to what that checkpoint
+  covers, and a ``config.toml`` that must still say what the checkpoint says.
+- Either holds an exclusive ``fcntl.flock`` on ``run.lock`` until :meth:`RunFiles.close` (or
+  the process's end), so that a second process on the same run is refused at once.
+- :meth:`RunFiles.save` appends the new records, flushes them to the disk, then writes the
+  checkpoint that covers them. A failed write (disk full, a read-only directory) raises
+  :class:`RunWriteError`, and everything saved before stays usable.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import errno
+import fcntl
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pmrl import _checkpoint
+from pmrl._records import RecordFile, verified_prefix
+from pmrl.config import Config
+from pmrl.learner import PoincareLearner
+
+LOCK_NAME = "run.lock"
+"""The file a process holding the run locks (it holds that process's id)."""
+
+
+class RunInUseError(OSError):
+    """Another process holds the run directory (its lock)."""
+
+    def __str__(self) -> str:
+        return str(self.strerror)
+
+
+class RunWriteError(OSError):
+    """A file of the run could not be written (disk full, read-only directory); the message says
+    which, what the run directory still holds and how to continue."""
+
+    def __str__(self) -> str:
+        return str(self.strerror)
+
+
+class RunConfigError(ValueError):
+    """The run directory's ``config.toml`` does not say what its checkpoint says."""
+
+
+@dataclasses.dataclass(frozen=True)
+class RecordSpec:
+    """One appended record file: the record dataclass and the file's header row."""
+
+    record_type: type
+    header: tuple[str, ...]
+
+
+class RunFiles:
+    """A run directory held (locked) by this process; see the module docstring."""
+
+    def __init__(
+        self,
+        run_dir: Path,
+        lock_fd: int,
+        specs: dict[str, RecordSpec],
+        config_name: str,
+    ) -> None:
+        self.run_dir = run_dir
+        self.state: dict[str, Any] | None = None
+        """The checkpoint reopened (see :func:`pmrl._checkpoint.load`), None for a new start."""
+        self.records: dict[str, list[Any]] = {name: [] for name in specs}
+        """The records of each record file up to the checkpoint."""
+        self.completed_trials = 0
+        """Trials saved by the last checkpoint written or read."""
+        self._lock_fd: int | None = lock_fd
+        self._specs = specs
+        self._config_name = config_name
+        self._tables: dict[str, RecordFile] = {}
+        self._keep_previous = True
+
+    @classmethod
+    def create(
+        cls, out_dir: Path, run_name: str, specs: dict[str, RecordSpec], config_name: str
+    ) -> RunFiles:
+        """Make ``out_dir/run_name`` (or take it back if it holds no checkpoint) and lock it."""
+        run_dir = out_dir / run_name
+        try:
+            run_dir.mkdir(parents=True)
+        except FileExistsError:
+            if not run_dir.is_dir():
+                raise
+        run = cls(run_dir, _lock(run_dir), specs, config_name)
+        try:
+            run._check_restartable()
+            _remove_temporaries(run_dir)
+        except BaseException:
+            run.close()
+            raise
+        return run
+
+    @classmethod
+    def reopen(cls, run_dir: Path, specs: dict[str, RecordSpec], config_name: str) -> RunFiles:
+        """Lock ``run_dir`` and read its newest usable checkpoint and records (module doc)."""
+        if not run_dir.is_dir():
+            raise FileNotFoundError(
+                errno.ENOENT, f"resume = {os.fspath(run_dir)!r}: no such run directory"
+            )
+        run = cls(run_dir, _lock(run_dir), specs, config_name)
+        try:
+            _remove_temporaries(run_dir)
+            if _checkpoint.exists(run_dir):
+                run._reopen_checkpoint()
+        except BaseException:
+            run.close()
+            raise
+        return run
+
+    def saved_config(self) -> Config:
+        """The run's configuration: the checkpoint's, checked against ``config.toml``, or without
+        a checkpoint the ``config.toml`` it is started again from."""
+        path = self.run_dir / self._config_name
+        text = _read_text(path)
+        if self.state is None:
+            if text is None:
+                raise RunConfigError(
+                    f"{os.fspath(self.run_dir)!r} holds neither a checkpoint nor "
+                    f"{self._config_name}: nothing to resume; start a new run"
+                )
+            try:
+                return Config.from_toml(text)
+            except ValueError as error:
+                raise RunConfigError(f"{os.fspath(path)!r}: {error}") from None
+        try:
+            saved = Config.from_dict(self.state["config"])
+        except ValueError as error:
+            raise _checkpoint.CheckpointError(
+                f"the checkpoint of {os.fspath(self.run_dir)!r} holds a bad configuration: {error}"
+            ) from None
+        if text is None:
+            _write_atomically(path, saved.to_toml())
+            return saved
+        problem = _config_difference(text, saved)
+        if problem is not None:
+            fork = self.run_dir.parent / f"{self.run_dir.name}-fork"
+            raise RunConfigError(
+                f"{os.fspath(path)!r} differs from the configuration its checkpoint was trained "
+                f"with ({problem}): restore it to resume this run, or fork a new run from the "
+                f"edited one with: pmrl train --config {os.fspath(path)} --out "
+                f"{os.fspath(fork.parent)} --run-name {fork.name}"
+            )
+        return saved
+
+    def start(self, config_text: str) -> None:
+        """Write ``config.toml`` and empty record files, for a run's first trial."""
+        _write_atomically(self.run_dir / self._config_name, config_text)
+        self._close_tables()
+        self._tables = {
+            name: RecordFile.create(self.run_dir / name, spec.record_type, spec.header)
+            for name, spec in self._specs.items()
+        }
+
+    def save(
+        self,
+        *,
+        config: dict[str, Any],
+        learner: PoincareLearner,
+        rng: np.random.Generator,
+        records: dict[str, Sequence[Any]],
+        completed_trials: int,
+    ) -> None:
+        """Append ``records`` beyond those already in each record file, flush them to the disk,
+        then write the checkpoint after ``completed_trials`` trials."""
+        try:
+            for name, table in self._tables.items():
+                table.append(records[name])
+                table.sync()
+            _checkpoint.save(
+                self.run_dir,
+                completed_trials=completed_trials,
+                config=config,
+                learner=learner,
+                rng=rng,
+                appended={name: table.covered() for name, table in self._tables.items()},
+                keep_previous=self._keep_previous,
+            )
+        except OSError as error:
+            where = error.filename or os.fspath(self.run_dir)
+            raise RunWriteError(
+                error.errno,
+                f"cannot write {where}: {error.strerror or error}; {os.fspath(self.run_dir)} "
+                f"keeps the run up to trial {self.completed_trials}: once that is fixed, continue "
+                f"it with: pmrl train --resume {os.fspath(self.run_dir)}",
+            ) from error
+        self._keep_previous = True
+        self.completed_trials = completed_trials
+
+    def close(self) -> None:
+        """Close the record files and release the lock."""
+        self._close_tables()
+        if self._lock_fd is not None:
+            os.close(self._lock_fd)
+            self._lock_fd = None
+
+    def __enter__(self) -> RunFiles:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    def _close_tables(self) -> None:
+        for table in self._tables.values():
+            table.close()
+        self._tables = {}
+
+    def _reopen_checkpoint(self) -> None:
+        def matches_records(state: dict[str, Any]) -> None:
+            for name in self._specs:
+                verified_prefix(self.run_dir / name, state["appended"])
+
+        state = _checkpoint.load(self.run_dir, accept=matches_records)
+        for name, spec in self._specs.items():
+            table, self.records[name] = RecordFile.reopen(
+                self.run_dir / name, spec.record_type, spec.header, state["appended"]
+            )
+            self._tables[name] = table
+        self.state = state
+        self.completed_trials = state["completed_trials"]
+        # After a fall-back the newest checkpoint is damaged: never keep it as the previous one.
+        self._keep_previous = not state["fell_back"]
+
+    def _check_restartable(self) -> None:
+        run_dir = self.run_dir
+        if _checkpoint.exists(run_dir):
+            raise FileExistsError(
+                errno.EEXIST,
+                f"run directory {os.fspath(run_dir)!r} holds a run: choose another run name, or "
+                f"continue it with: pmrl train --resume {os.fspath(run_dir)}",
+            )
+        ours = {self._config_name, LOCK_NAME, *self._specs}
+        foreign = sorted(
+            p.name for p in run_dir.iterdir() if p.name not in ours and not _is_temporary(p)
+        )
+        if foreign:
+            raise FileExistsError(
+                errno.EEXIST,
+                f"directory {os.fspath(run_dir)!r} exists and holds {foreign[:5]}, not a run's "
+                "files: choose another run name",
+            )
+
+
+def _lock(run_dir: Path) -> int:
+    """An exclusive lock on ``run_dir``'s lock file, as its open descriptor."""
+    fd = os.open(run_dir / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        holder = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "unknown"
+        os.close(fd)
+        raise RunInUseError(
+            errno.EBUSY,
+            f"run directory {os.fspath(run_dir)!r} is in use by another process (pid {holder}): "
+            "wait for it to end, or stop it",
+        ) from None
+    except BaseException:
+        os.close(fd)
+        raise
+    os.ftruncate(fd, 0)
+    os.pwrite(fd, f"{os.getpid()}\n".encode("ascii"), 0)
+    return fd
+
+
+def _is_temporary(path: Path) -> bool:
+    """A temporary file of an atomic write a killed process left behind."""
+    return path.name.startswith(".") and path.name.endswith(".tmp")
+
+
+def _remove_temporaries(run_dir: Path) -> None:
+    for path in run_dir.iterdir():
+        if _is_temporary(path) and path.is_file():
+            path.unlink()
+
+
+def _read_text(path: Path) -> str | None:
+    try:
+        return path.read_text("utf-8")
+    except FileNotFoundError:
+        return None
+
+
+def _write_atomically(path: Path, text: str) -> None:
+    _checkpoint.write_file(path, text.encode("utf-8"))
+
+
+def _config_difference(text: str, saved: Config) -> str | None:
+    """None if the TOML ``text`` is the configuration ``saved``, else what differs, in words."""
+    try:
+        edited = Config.from_toml(text)
+    except ValueError as error:
+        return f"it does not read as a configuration: {error}"
+    if edited == saved:
+        return None
+    changed = sorted(_flat(edited.to_dict()).items() ^ _flat(saved.to_dict()).items())
+    keys = sorted({key for key, _ in changed})
+    return "changed: " + ", ".join(keys[:5]) + (", ..." if len(keys) > 5 else "")
+
+
+def _flat(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in table.items():
+        if isinstance(value, dict):
+            flat.update(_flat(value, f"{prefix}{key}."))
+        else:
+            flat[f"{prefix}{key}"] = repr(value)
+    return flat
