@@ -39,6 +39,7 @@ class RecordFile:
         self._hasher = hasher
         self._rows = rows
         self._size = size
+        self._synced = size
 
     @classmethod
     def create(cls, path: Path, record_type: type, header: Sequence[str]) -> RecordFile:
@@ -76,8 +77,11 @@ class RecordFile:
 
     def sync(self) -> None:
         """Flush what was appended to the disk (before a checkpoint that covers it)."""
+        if self._synced == self._size:
+            return
         self._file.flush()
         os.fsync(self._file.fileno())
+        self._synced = self._size
 
     def covered(self) -> dict[str, Any]:
         """What a checkpoint written now covers of this file: bytes, rows and their sha256."""
