@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import json
 import math
 import os
 import signal
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -19,11 +19,15 @@ import pytest
 
 import pmrl
 from pmrl import _checkpoint
+from pmrl._checkpoint import CheckpointWarning
+from pmrl._run_files import RunFiles
 from pmrl.config import Config, load_config
 from pmrl.trainer import (
+    CONFIG_NAME,
     WALL_CLOCK_COLUMNS,
     TrainingInterrupted,
     TrialRecord,
+    _record_files,
     reset_seed,
     run_trial,
     train,
@@ -114,7 +118,9 @@ def test_the_checkpoint_reloads_the_learner_bit_for_bit(tmp_path: Path) -> None:
     for x in points:
         assert state["learner"].value(x) == result.learner.value(x)
         assert np.array_equal(state["learner"].greedy(x), result.learner.greedy(x))
-    assert [TrialRecord(**r) for r in state["records"]] == list(result.records)
+    # The records come back from the appended files, typed as they were written.
+    again = train(resume=result.run_dir, progress=False)
+    assert again.records == result.records and again.evaluations == result.evaluations
 
 
 def test_the_same_seed_gives_the_same_run_and_another_seed_another(tmp_path: Path) -> None:
@@ -182,15 +188,14 @@ def test_a_killed_process_resumes_to_the_uninterrupted_result(tmp_path: Path) ->
     command = [sys.executable, "-m", "pmrl", "train", "--config", os.fspath(config_file)]
     command += ["--out", os.fspath(tmp_path), "--run-name", "killed"]
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    checkpoint = tmp_path / "killed" / "checkpoint.json"
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and process.poll() is None:
-        if checkpoint.is_file() and json.loads(checkpoint.read_text())["completed_trials"] >= 2:
+        if completed_trials(tmp_path / "killed") >= 2:
             break
         time.sleep(0.01)
     process.send_signal(signal.SIGKILL)
     process.wait()
-    completed = _checkpoint.load(tmp_path / "killed")["completed_trials"]
+    completed = completed_trials(tmp_path / "killed")
     assert 2 <= completed < 30, "the run must be killed part way"
 
     resumed = train(resume=tmp_path / "killed", progress=False)
@@ -201,6 +206,49 @@ def test_a_killed_process_resumes_to_the_uninterrupted_result(tmp_path: Path) ->
     )
 
 
+def test_a_second_process_on_a_running_run_is_refused(tmp_path: Path) -> None:
+    config_file = tmp_path / "long.toml"
+    config_file.write_text(short_config(**{"trial.n_trials": 10_000}).to_toml())
+    run_dir = tmp_path / "busy"
+    first = subprocess.Popen(
+        [sys.executable, "-m", "pmrl", "train", "--config", os.fspath(config_file),
+         "--out", os.fspath(tmp_path), "--run-name", "busy"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )
+    try:
+        deadline = time.monotonic() + 60
+        while completed_trials(run_dir) < 1 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        second = subprocess.run(
+            [sys.executable, "-m", "pmrl", "train", "--resume", os.fspath(run_dir)],
+            capture_output=True, text=True, timeout=60,
+        )
+        still_running = first.poll() is None
+    finally:
+        first.kill()
+        first.wait()
+    assert still_running
+    assert second.returncode == 2, second.stderr
+    assert second.stderr == (
+        f"pmrl train: run directory {os.fspath(run_dir)!r} is in use by another process "
+        f"(pid {first.pid}): wait for it to end, or stop it\n"
+    )
+    # The lock dies with its holder: the run resumes at once.
+    completed = completed_trials(run_dir)
+    with RunFiles.reopen(run_dir, _record_files(), CONFIG_NAME) as run:
+        assert run.completed_trials == completed >= 1
+
+
+def completed_trials(run_dir: Path) -> int:
+    """The trials a run's checkpoint holds (0 before its first), as another process sees it."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", CheckpointWarning)  # caught between its two renames
+        try:
+            return _checkpoint.load(run_dir)["completed_trials"]
+        except FileNotFoundError:
+            return 0
+
+
 def test_resume_refuses_a_different_config_and_train_an_existing_directory(
     tmp_path: Path,
 ) -> None:
@@ -208,9 +256,9 @@ def test_resume_refuses_a_different_config_and_train_an_existing_directory(
     train(config, out_dir=tmp_path, run_name="run", progress=False)
     with pytest.raises(ValueError, match="config differs"):
         train(short_config(), resume=tmp_path / "run", progress=False)
-    with pytest.raises(FileExistsError, match="run"):
+    with pytest.raises(FileExistsError, match="holds a run"):
         train(config, out_dir=tmp_path, run_name="run", progress=False)
-    with pytest.raises(FileNotFoundError, match="checkpoint.json"):
+    with pytest.raises(FileNotFoundError, match="no such run directory"):
         train(resume=tmp_path / "nowhere", progress=False)
 
 
