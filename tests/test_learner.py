@@ -369,6 +369,34 @@ def test_checkpoint_formats_and_shapes_are_checked() -> None:
         PoincareLearner.from_dict({**state, "models": {"value": state["models"]["value"]}})
 
 
+MALFORMED_STATES = {
+    "not a dict": (lambda state: [state], TypeError, "is a list: expected the dict"),
+    "None": (lambda state: None, TypeError, "is a NoneType"),
+    "no format": (lambda state: {k: v for k, v in state.items() if k != "format"}, ValueError,
+                  "format = None"),
+    "no config": (lambda state: {**state, "config": None}, TypeError, "config is a NoneType"),
+    "partial config": (lambda state: {**state, "config": {"forgetting": 0.999}}, ValueError,
+                       "config lacks"),
+    "bad config value": (lambda state: {**state, "config": {**state["config"], "p0": -1.0}},
+                         ValueError, "p0 = -1.0"),
+    "models a list": (lambda state: {**state, "models": []}, TypeError, "models is a list"),
+    "model text": (lambda state: {**state, "models": {**state["models"], "value": "AAAA"}},
+                   TypeError, "model 'value' is a str: expected bytes"),
+    "model garbage": (lambda state: {**state, "models": {**state["models"], "value": b"xx"}},
+                      ValueError, "RFWR"),
+    "unknown model": (lambda state: {**state, "models": {**state["models"], "extra": b""}},
+                      ValueError, r"models \['extra'\]"),
+}
+
+
+@pytest.mark.parametrize("case", list(MALFORMED_STATES))
+def test_from_dict_refuses_malformed_state_with_value_or_type_errors(case: str) -> None:
+    """Issue 15: malformed input gave AttributeError or KeyError."""
+    make, error, message = MALFORMED_STATES[case]
+    with pytest.raises(error, match=message):
+        PoincareLearner.from_dict(make(PoincareLearner().to_dict()))
+
+
 def test_robot_learner_has_one_knee_action() -> None:
     config = replace(
         LearnerConfig(), map_metric=(2500.0, 90.0, 1600.0), action_low=(-0.3,), action_high=(0.3,)

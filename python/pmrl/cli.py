@@ -89,8 +89,13 @@ def _setup(args: argparse.Namespace) -> Body | int:
     if args.command == "robot-train":
         return args.run(args)
     if args.command == "sim-robot":
-        return lambda: run_sim_robot_command(args) or 0
+        return lambda: _sim_robot(args)
     return _reproduce(args)
+
+
+def _sim_robot(args: argparse.Namespace) -> int:
+    run_sim_robot_command(args)  # its own errors end as SystemExit(message): one line, code 2
+    return 0
 
 
 def _demo(args: argparse.Namespace) -> Body:
