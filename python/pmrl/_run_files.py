@@ -20,11 +20,12 @@ checkpoint (``checkpoint.json`` and the one before it, :mod:`pmrl._checkpoint`) 
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import errno
 import fcntl
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -88,6 +89,7 @@ class RunFiles:
         self._config_name = config_name
         self._tables: dict[str, RecordFile] = {}
         self._keep_previous = True
+        self._saved = False
 
     @classmethod
     def create(
@@ -163,12 +165,15 @@ class RunFiles:
 
     def start(self, config_text: str) -> None:
         """Write ``config.toml`` and empty record files, for a run's first trial."""
-        _write_atomically(self.run_dir / self._config_name, config_text)
+        config_path = self.run_dir / self._config_name
+        with self._writing(config_path):
+            _write_atomically(config_path, config_text)
         self._close_tables()
-        self._tables = {
-            name: RecordFile.create(self.run_dir / name, spec.record_type, spec.header)
-            for name, spec in self._specs.items()
-        }
+        for name, spec in self._specs.items():
+            with self._writing(self.run_dir / name):
+                self._tables[name] = RecordFile.create(
+                    self.run_dir / name, spec.record_type, spec.header
+                )
 
     def save(
         self,
@@ -181,10 +186,11 @@ class RunFiles:
     ) -> None:
         """Append ``records`` beyond those already in each record file, flush them to the disk,
         then write the checkpoint after ``completed_trials`` trials."""
-        try:
-            for name, table in self._tables.items():
+        for name, table in self._tables.items():
+            with self._writing(table.path):
                 table.append(records[name])
                 table.sync()
+        with self._writing(self.run_dir / _checkpoint.FILE_NAME):
             _checkpoint.save(
                 self.run_dir,
                 completed_trials=completed_trials,
@@ -194,16 +200,27 @@ class RunFiles:
                 appended={name: table.covered() for name, table in self._tables.items()},
                 keep_previous=self._keep_previous,
             )
-        except OSError as error:
-            where = error.filename or os.fspath(self.run_dir)
-            raise RunWriteError(
-                error.errno,
-                f"cannot write {where}: {error.strerror or error}; {os.fspath(self.run_dir)} "
-                f"keeps the run up to trial {self.completed_trials}: once that is fixed, continue "
-                f"it with: pmrl train --resume {os.fspath(self.run_dir)}",
-            ) from error
         self._keep_previous = True
         self.completed_trials = completed_trials
+        self._saved = True
+
+    @contextlib.contextmanager
+    def _writing(self, path: Path) -> Iterator[None]:
+        """Turn a failed write of ``path`` into a :class:`RunWriteError` that says what the run
+        directory still holds and how to go on."""
+        try:
+            yield
+        except OSError as error:
+            run_dir = os.fspath(self.run_dir)
+            if self._saved or self.state is not None:
+                holds = (f"{run_dir} keeps the run up to trial {self.completed_trials}: once that "
+                         f"is fixed, continue it with: pmrl train --resume {run_dir}")
+            else:
+                holds = (f"{run_dir} holds no checkpoint yet: once that is fixed, run the same "
+                         "command again (it starts the run again in place)")
+            raise RunWriteError(
+                error.errno, f"cannot write {os.fspath(path)}: {error.strerror or error}; {holds}"
+            ) from error
 
     def close(self) -> None:
         """Close the record files and release the lock."""

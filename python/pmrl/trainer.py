@@ -14,8 +14,10 @@ Read top to bottom, the way a run goes:
    partial option did not reach a section, so it is **not** learned from (its reward still counts
    in the trial's return); had it reached its section exactly at the limit it would be learned
    as a truncation (``timed_out``: the learner bootstraps from V there).
-3. After each trial: a row appended to ``trials.csv`` (flushed), optionally a greedy evaluation
-   (σ = 0, no learning, no random numbers drawn), and the checkpoint, written atomically.
+3. After each trial: optionally a greedy evaluation (σ = 0, no learning, no random numbers
+   drawn), the trial's row appended to ``trials.csv`` (and the evaluation's to
+   ``evaluations.csv``), flushed to the disk, then the checkpoint, written atomically: the models,
+   the generator's state and how much of each appended file it covers (:mod:`pmrl._checkpoint`).
 4. At the end: a greedy evaluation (``final_walk_s``), ``learning_curve.png`` (+ CSV, the paper's
    Fig. 5) and ``value_function.png`` (+ CSV, Fig. 6).
 
@@ -304,9 +306,11 @@ def train(
     """Train the learner on the walker for ``config.trial.n_trials`` trials; see the module doc.
 
     ``config`` defaults to the ``sim`` preset. The run goes to ``out_dir/run_name`` (default name:
-    ``seed<seed>-<UTC time>``; an existing directory is refused). ``resume`` reopens a run
-    directory instead and continues after its last checkpointed trial with the configuration saved
-    there (``config``, if given, must equal it). ``walker`` defaults to
+    ``seed<seed>-<UTC time>``; a directory holding a run is refused, one without a checkpoint is
+    started again in place). ``resume`` reopens a run directory instead and continues after its
+    newest usable checkpoint with the configuration saved there (``config``, if given, must equal
+    it; so must the directory's ``config.toml``); see :mod:`pmrl._run_files`. One process at a
+    time holds a run directory. ``walker`` defaults to
     ``pmrl.Walker(config=config.walker)``; ``walker.config`` (every walker key, resolved) replaces
     the walker table in the saved and returned configuration.
     Ctrl-C raises :class:`TrainingInterrupted` once the last complete trial is saved.
