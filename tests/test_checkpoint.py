@@ -261,6 +261,8 @@ def test_both_checkpoints_damaged_is_one_clear_error(run_dir: Path, damage: str)
         (lambda body: body["learner"].update(models=[]), "learner"),
         (lambda body: body["learner"]["models"].pop("map2"), "lack.*map2"),
         (lambda body: body["appended"].pop(TRIALS_NAME), "says nothing usable of trials.csv"),
+        (lambda body: body.update(completed_trials=body["completed_trials"] - 1),
+         r"covers 3 rows of trials.csv for 2 completed trials.*covers 2 rows .* for 1"),
     ],
 )
 def test_a_resealed_but_malformed_checkpoint_is_refused_by_its_contents(

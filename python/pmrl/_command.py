@@ -10,8 +10,9 @@ another process, a damaged checkpoint, an edited ``config.toml``), an OSError (a
 read-only directory) and a :class:`CommandError` the body raises itself (a lost robot link). Each
 is printed as one line ``pmrl <command>: <message>`` on stderr, and the command exits with code 2;
 anything else is a bug and keeps its traceback. A ``SystemExit`` with a message, the standard
-library's way to end a script with an error, gets the same exit code. Warnings (a fall-back to
-the previous checkpoint) are printed as one line, too. :class:`ArgumentParser` makes argparse's
+library's way to end a script with an error, gets the same exit code; Ctrl-C ends the command with
+one line and exit code 130. Warnings (a fall-back to the previous checkpoint) are printed as one
+line, too. :class:`ArgumentParser` makes argparse's
 own errors one line with the same exit code.
 """
 
@@ -28,6 +29,9 @@ from pmrl._run_files import RunConfigError
 
 USER_ERROR_EXIT = 2
 """Exit code of a command stopped by a user's mistake (argparse's own)."""
+
+INTERRUPTED_EXIT = 130
+"""Exit code after Ctrl-C (128 + SIGINT, as a shell reports it)."""
 
 Body = Callable[[], int]
 """The work of a command once its setup checked the user's input; returns the exit code."""
@@ -85,7 +89,7 @@ def finish_training(train: Callable[[], Any], resume_command: str) -> int:
     except TrainingInterrupted as stop:
         print(f"stopped after trial {stop.completed_trials} (saved in {stop.run_dir})")
         print(f"continue with: {resume_command} {stop.run_dir}")
-        return 130
+        return INTERRUPTED_EXIT
     print(f"run: {result.run_dir}")
     print(f"learning curve: {result.curve_png}")
     print(result.verdict())
@@ -106,6 +110,8 @@ def run_command(
             return _fail(prefix, error, stream)
         except SystemExit as stop:
             return _exit(stop, stream)
+        except KeyboardInterrupt:
+            return _interrupted(prefix, stream)
         if isinstance(body, int):
             return body
         try:
@@ -114,6 +120,8 @@ def run_command(
             return _fail(prefix, error, stream)
         except SystemExit as stop:
             return _exit(stop, stream)
+        except KeyboardInterrupt:
+            return _interrupted(prefix, stream)
 
 
 def message_of(error: BaseException) -> str:
@@ -131,6 +139,11 @@ def _fail(prefix: str, error: BaseException, stream: TextIO) -> int:
     line = " ".join(message_of(error).split())
     print(f"{prefix}: {line}", file=stream, flush=True)
     return USER_ERROR_EXIT
+
+
+def _interrupted(prefix: str, stream: TextIO) -> int:
+    print(f"{prefix}: interrupted", file=stream, flush=True)
+    return INTERRUPTED_EXIT
 
 
 def _exit(stop: SystemExit, stream: TextIO) -> int:

@@ -58,6 +58,11 @@ class RecordFile:
         records it holds; :class:`CheckpointError` if it no longer holds them."""
         prefix = verified_prefix(path, appended)
         records = _parse(path, record_type, header, prefix)
+        if len(records) != appended[path.name]["rows"]:
+            raise CheckpointError(
+                f"{os.fspath(path)!r} holds {len(records)} rows where the checkpoint covers "
+                f"{appended[path.name]['rows']}"
+            )
         with open(path, "r+b") as file:
             file.truncate(len(prefix))
         hasher = hashlib.sha256(prefix)

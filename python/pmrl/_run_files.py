@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from pmrl import _checkpoint
+from pmrl._checkpoint import covered
 from pmrl._records import RecordFile, verified_prefix
 from pmrl.config import Config
 from pmrl.learner import PoincareLearner
@@ -65,6 +66,8 @@ class RecordSpec:
 
     record_type: type
     header: tuple[str, ...]
+    one_per_trial: bool = False
+    """The file holds one row per completed trial (so a checkpoint covers as many rows)."""
 
 
 class RunFiles:
@@ -242,7 +245,13 @@ class RunFiles:
 
     def _reopen_checkpoint(self) -> None:
         def matches_records(state: dict[str, Any]) -> None:
-            for name in self._specs:
+            for name, spec in self._specs.items():
+                rows = covered(state["appended"], name)["rows"]
+                if spec.one_per_trial and rows != state["completed_trials"]:
+                    raise _checkpoint.CheckpointError(
+                        f"checkpoint {os.fspath(state['path'])!r} covers {rows} rows of {name} "
+                        f"for {state['completed_trials']} completed trials"
+                    )
                 verified_prefix(self.run_dir / name, state["appended"])
 
         state = _checkpoint.load(self.run_dir, accept=matches_records)

@@ -430,7 +430,7 @@ def _record_files() -> dict[str, RecordSpec]:
     """The record files a run appends to, one row per trial or per greedy evaluation."""
     evaluation_columns = tuple(f.name for f in dataclasses.fields(Evaluation))
     return {
-        TRIALS_NAME: RecordSpec(TrialRecord, tuple(TrialRecord.csv_header())),
+        TRIALS_NAME: RecordSpec(TrialRecord, tuple(TrialRecord.csv_header()), one_per_trial=True),
         EVALUATIONS_NAME: RecordSpec(Evaluation, evaluation_columns),
     }
 
