@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from tests_support import LOCKSTEP, sim_robot
 
 from pmrl._command import run_command
 from pmrl.cli import main
@@ -310,3 +311,19 @@ def test_reproduce_runs_seeds_in_parallel_and_writes_the_summary(tmp_path):
     table = [line.split() for line in result.stdout.splitlines() if re.match(r"^\s+[01] ", line)]
     assert [row[0] for row in table] == ["0", "1"]
     assert f"summary: {out}/summary.json" in result.stdout
+
+
+def test_robot_train_with_stdin_at_eof_is_one_line(tmp_path):
+    """Without --auto-reset the operator is prompted before each trial; with stdin closed that
+    prompt can never be answered."""
+    with sim_robot(*LOCKSTEP, "--start", "robot") as (url, _):
+        result = subprocess.run(
+            [sys.executable, "-m", "pmrl", "robot-train", "--robot", url, "--trials", "1",
+             "--out", str(tmp_path)],
+            stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=120,
+        )
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    # Before it, the hardware walker logs that it stopped the robot (one line of its own).
+    line = result.stderr.splitlines()[-1]
+    assert line.startswith("pmrl robot-train: ") and "stdin" in line, line
