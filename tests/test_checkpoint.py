@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import base64
 import csv
+import dataclasses
 import errno
 import hashlib
 import json
+import math
 import os
 import random
 import shutil
@@ -26,6 +28,7 @@ import pytest
 import pmrl
 from pmrl import _checkpoint
 from pmrl._checkpoint import CheckpointError, CheckpointWarning
+from pmrl._records import RecordFile
 from pmrl._run_files import RunConfigError, RunFiles, RunInUseError, RunWriteError
 from pmrl.cli import main
 from pmrl.config import Config, load_config
@@ -418,3 +421,41 @@ def test_disk_full_stops_with_one_error_and_keeps_what_was_saved(
     assert f"keeps the run up to trial {completed}" in message
     assert f"pmrl train --resume {tmp_path / 'run'}" in message
     assert_same_run(train(resume=tmp_path / "run", progress=False), whole)
+
+
+@dataclasses.dataclass(frozen=True)
+class Row:
+    """A record with every supported kind of field."""
+
+    number: int
+    value: float
+    maybe: float | None
+    flag: bool
+    note: str
+
+
+def test_record_files_read_back_any_record_bit_for_bit_and_cut_what_no_checkpoint_covers(
+    tmp_path: Path,
+) -> None:
+    rows = [
+        Row(1, 0.1, None, True, 'a, "quoted"\nnote'),
+        Row(-2, -0.0, math.inf, False, ""),
+        Row(3, 5e-324, -1.7976931348623157e308, True, "ü"),
+    ]
+    path = tmp_path / "rows.csv"
+    table = RecordFile.create(path, Row, list(Row.__dataclass_fields__))
+    table.append(rows[:2])
+    covered = {path.name: table.covered()}
+    table.append(rows)  # a row the checkpoint below does not cover
+    table.close()
+    reopened, read = RecordFile.reopen(path, Row, list(Row.__dataclass_fields__), covered)
+    reopened.close()
+    assert [repr(r) for r in read] == [repr(r) for r in rows[:2]]
+    assert path.stat().st_size == covered[path.name]["bytes"]
+    with pytest.raises(TypeError, match="cannot be read back"):
+        RecordFile.create(tmp_path / "bad.csv", TupleRow, ["values"])
+
+
+@dataclasses.dataclass(frozen=True)
+class TupleRow:
+    values: tuple[int, ...]

@@ -13,6 +13,7 @@ column needs no change here.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import hashlib
@@ -93,8 +94,10 @@ class RecordFile:
         return {"bytes": self._size, "rows": self._rows, "sha256": self._hasher.hexdigest()}
 
     def close(self) -> None:
-        """Flush and close the file."""
-        self._file.close()
+        """Close the file. A failure to flush (a full disk) is not raised: what was not yet
+        synced lies beyond the last checkpoint, and a resume cuts it off anyway."""
+        with contextlib.suppress(OSError):
+            self._file.close()
 
     def _write(self, data: bytes) -> None:
         self._file.write(data)
@@ -156,9 +159,24 @@ def _parse(path: Path, record_type: type, header: Sequence[str], data: bytes) ->
 
 
 def _check_header(record_type: type, header: Sequence[str]) -> None:
+    """Refuse, when a file is made rather than when a resume reads it, a record type whose rows
+    could not be read back: a column count that differs, or a field of an unsupported type."""
     columns = len(dataclasses.fields(record_type))
     if len(header) != columns:
         raise TypeError(f"{record_type.__name__} has {columns} fields but {len(header)} columns")
+    for name, annotation in typing.get_type_hints(record_type).items():
+        if not _supported(annotation):
+            raise TypeError(
+                f"{record_type.__name__}.{name}: {annotation!r} cannot be read back from a CSV "
+                "cell (supported: bool, int, float, str, and each of them | None)"
+            )
+
+
+def _supported(annotation: Any) -> bool:
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
+        inner = [a for a in typing.get_args(annotation) if a is not type(None)]
+        return len(inner) == 1 and _supported(inner[0])
+    return annotation in (bool, int, float, str)
 
 
 def _value(text: str, annotation: Any) -> Any:
