@@ -154,7 +154,8 @@ USER_MISTAKES = {
 
 
 @pytest.mark.parametrize("case", list(USER_MISTAKES))
-def test_a_user_mistake_is_one_line_and_exit_code_2(tmp_path, capsys, case):
+def test_a_user_mistake_is_one_line_and_exit_code_2(tmp_path, capsys, monkeypatch, case):
+    monkeypatch.chdir(tmp_path)  # where the default --out, runs/, would be made
     argv, expected = USER_MISTAKES[case]
     code, out, err = run_cli(argv(tmp_path), capsys)
     assert code == 2, (out, err)

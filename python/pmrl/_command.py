@@ -61,7 +61,6 @@ def integer(minimum: int) -> Callable[[str], int]:
             raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= {minimum}")
         return value
 
-    parse.__name__ = f"integer >= {minimum}"
     return parse
 
 
@@ -96,11 +95,9 @@ def finish_training(train: Callable[[], Any], resume_command: str) -> int:
     return 0
 
 
-def run_command(
-    command: str, setup: Callable[[], Body | int], *, stderr: TextIO | None = None
-) -> int:
+def run_command(command: str, setup: Callable[[], Body | int]) -> int:
     """Run ``pmrl <command>`` as the module docstring says; returns the exit code."""
-    stream = sys.stderr if stderr is None else stderr
+    stream = sys.stderr
     prefix = f"pmrl {command}"
     with warnings.catch_warnings():
         warnings.showwarning = _one_line_warnings(prefix, stream)
