@@ -348,7 +348,8 @@ def strip_checkpoints(run_dir: Path) -> None:
     """The state of a run killed before its first checkpoint was written."""
     for path in (newest(run_dir), previous(run_dir)):
         path.unlink()
-    (run_dir / TRIALS_NAME).write_bytes((run_dir / TRIALS_NAME).read_bytes()[:50])
+    (run_dir / TRIALS_NAME).write_bytes((run_dir / TRIALS_NAME).read_bytes()[:50])  # torn
+    _cut_rows(run_dir / EVALUATIONS_NAME, keep=0)
     (run_dir / ".checkpoint.json.abc.tmp").write_bytes(b"torn")
 
 
@@ -367,6 +368,34 @@ def test_a_run_killed_before_its_first_checkpoint_can_be_run_again_under_its_nam
     strip_checkpoints(run_dir)
     again = train(CONFIG, out_dir=run_dir.parent, run_name=run_dir.name, progress=False)
     assert_same_run(again, whole)
+
+
+def test_a_run_whose_checkpoints_were_deleted_keeps_its_records(run_dir: Path) -> None:
+    for path in (newest(run_dir), previous(run_dir)):
+        path.unlink()
+    before = (run_dir / TRIALS_NAME).read_bytes()
+    with pytest.raises(CheckpointError, match="holds records .trials.csv, evaluations.csv. but "
+                                              "no checkpoint"):
+        train(resume=run_dir, progress=False)
+    with pytest.raises(CheckpointError, match="holds records"):
+        train(CONFIG, out_dir=run_dir.parent, run_name=run_dir.name, progress=False)
+    assert (run_dir / TRIALS_NAME).read_bytes() == before
+
+
+@pytest.mark.parametrize("damage", [d for d in DAMAGES if "row" not in d])
+def test_every_damage_to_both_checkpoints_is_one_line_at_the_command_line(
+    run_dir: Path, damage: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    do, _ = DAMAGES[damage]
+    do(run_dir)
+    if newest(run_dir).exists():
+        shutil.copy(newest(run_dir), previous(run_dir))
+    else:
+        previous(run_dir).unlink()
+    assert main(["train", "--resume", os.fspath(run_dir)]) == 2
+    out, err = capsys.readouterr()
+    (line,) = err.splitlines()
+    assert line.startswith("pmrl train: ") and "Traceback" not in err and out == ""
 
 
 def test_a_taken_run_name_or_a_foreign_directory_is_refused(

@@ -126,6 +126,8 @@ class RunFiles:
             _remove_temporaries(run_dir)
             if _checkpoint.exists(run_dir):
                 run._reopen_checkpoint()
+            else:
+                run._refuse_orphan_records()
         except BaseException:
             run.close()
             raise
@@ -265,6 +267,17 @@ class RunFiles:
         # After a fall-back the newest checkpoint is damaged: never keep it as the previous one.
         self._keep_previous = not state["fell_back"]
 
+    def _refuse_orphan_records(self) -> None:
+        """A directory without a checkpoint is started again only if it holds no records: a run
+        whose checkpoints were deleted keeps its records, and cannot be resumed."""
+        with_rows = [name for name in self._specs if _holds_rows(self.run_dir / name)]
+        if with_rows:
+            raise _checkpoint.CheckpointError(
+                f"{os.fspath(self.run_dir)!r} holds records ({', '.join(with_rows)}) but no "
+                "checkpoint: it cannot be resumed, and is not started again over its records; "
+                "start a new run under another name"
+            )
+
     def _check_restartable(self) -> None:
         run_dir = self.run_dir
         if _checkpoint.exists(run_dir):
@@ -273,6 +286,7 @@ class RunFiles:
                 f"run directory {os.fspath(run_dir)!r} holds a run: choose another run name, or "
                 f"continue it with: pmrl train --resume {os.fspath(run_dir)}",
             )
+        self._refuse_orphan_records()
         ours = {self._config_name, LOCK_NAME, *self._specs}
         foreign = sorted(
             p.name for p in run_dir.iterdir() if p.name not in ours and not _is_temporary(p)
@@ -283,6 +297,15 @@ class RunFiles:
                 f"directory {os.fspath(run_dir)!r} exists and holds {foreign[:5]}, not a run's "
                 "files: choose another run name",
             )
+
+
+def _holds_rows(path: Path) -> bool:
+    """Whether the record file ``path`` holds anything after its header row."""
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        return False
+    return bool(data.partition(b"\n")[2].strip())
 
 
 def _lock(run_dir: Path) -> int:
