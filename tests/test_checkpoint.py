@@ -28,7 +28,7 @@ import pytest
 import pmrl
 from pmrl import _checkpoint
 from pmrl._checkpoint import CheckpointError, CheckpointWarning
-from pmrl._records import RecordFile
+from pmrl._records import RecordFile, RecordSpec
 from pmrl._run_files import RunConfigError, RunFiles, RunInUseError, RunWriteError
 from pmrl.cli import main
 from pmrl.config import Config, load_config
@@ -472,17 +472,18 @@ def test_record_files_read_back_any_record_bit_for_bit_and_cut_what_no_checkpoin
         Row(3, 5e-324, -1.7976931348623157e308, True, "ü"),
     ]
     path = tmp_path / "rows.csv"
-    table = RecordFile.create(path, Row, list(Row.__dataclass_fields__))
+    spec = RecordSpec(Row, tuple(Row.__dataclass_fields__))
+    table = RecordFile.create(path, spec)
     table.append(rows[:2])
     covered = {path.name: table.covered()}
     table.append(rows)  # a row the checkpoint below does not cover
     table.close()
-    reopened, read = RecordFile.reopen(path, Row, list(Row.__dataclass_fields__), covered)
+    reopened, read = RecordFile.reopen(path, spec, covered)
     reopened.close()
     assert [repr(r) for r in read] == [repr(r) for r in rows[:2]]
     assert path.stat().st_size == covered[path.name]["bytes"]
     with pytest.raises(TypeError, match="cannot be read back"):
-        RecordFile.create(tmp_path / "bad.csv", TupleRow, ["values"])
+        RecordFile.create(tmp_path / "bad.csv", RecordSpec(TupleRow, ("values",)))
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,8 +1,9 @@
 """Record files a run appends to, one CSV row per record, whose contents a checkpoint vouches for.
 
 A :class:`RecordFile` (``trials.csv``, ``evaluations.csv``) holds a header row, then one row per
-record, a frozen dataclass: its fields in declaration order, floats written with ``repr`` so they
-read back bit-identically, ``None`` as an empty cell. It keeps the sha256 of every byte written,
+record, a frozen dataclass: its fields in declaration order (as the record's own row method, such
+as ``TrialRecord.csv_row``, gives them, if it has one), floats written with ``repr`` so they read
+back bit-identically, ``None`` as an empty cell. It keeps the sha256 of every byte written,
 so that a checkpoint can say how much of the file it covers (:meth:`RecordFile.covered`). A
 resume reopens it (:meth:`RecordFile.reopen`): the file must still hold those bytes unchanged;
 what follows them (the rows of a trial whose checkpoint was never written) is cut off; the
@@ -21,21 +22,40 @@ import io
 import os
 import types
 import typing
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import IO, Any
 
 from pmrl._checkpoint import CheckpointError, covered
 
 
+@dataclasses.dataclass(frozen=True)
+class RecordSpec:
+    """One appended record file: the record dataclass, the file's header row and how a record
+    becomes a row (by default its fields in declaration order)."""
+
+    record_type: type
+    header: tuple[str, ...]
+    one_per_trial: bool = False
+    """The file holds one row per completed trial (so a checkpoint covers as many rows)."""
+    row: Callable[[Any], Sequence[Any]] | None = None
+    """The values of a record's row, in the fields' order (e.g. ``TrialRecord.csv_row``)."""
+
+    def cells(self, record: Any) -> list[str]:
+        """The CSV cells of ``record``: floats with ``repr``, ``None`` empty."""
+        if self.row is not None:
+            return [_cell(value) for value in self.row(record)]
+        return [_cell(getattr(record, f.name)) for f in dataclasses.fields(record)]
+
+
 class RecordFile:
     """One appended record file of a run, open for appending by the process that holds the run."""
 
     def __init__(
-        self, path: Path, record_type: type, file: IO[bytes], hasher: Any, rows: int, size: int
+        self, path: Path, spec: RecordSpec, file: IO[bytes], hasher: Any, rows: int, size: int
     ) -> None:
         self.path = path
-        self._record_type = record_type
+        self._spec = spec
         self._file = file
         self._hasher = hasher
         self._rows = rows
@@ -43,22 +63,22 @@ class RecordFile:
         self._synced = size
 
     @classmethod
-    def create(cls, path: Path, record_type: type, header: Sequence[str]) -> RecordFile:
-        """A new (or emptied) file at ``path`` holding only the ``header`` row."""
-        _check_header(record_type, header)
+    def create(cls, path: Path, spec: RecordSpec) -> RecordFile:
+        """A new (or emptied) file at ``path`` holding only the header row."""
+        _check_header(spec)
         file = open(path, "wb")  # noqa: SIM115 (the RecordFile owns it until close)
-        table = cls(path, record_type, file, hashlib.sha256(), 0, 0)
-        table._write(_csv_line(header))
+        table = cls(path, spec, file, hashlib.sha256(), 0, 0)
+        table._write(_csv_line(spec.header))
         return table
 
     @classmethod
     def reopen(
-        cls, path: Path, record_type: type, header: Sequence[str], appended: dict[str, Any]
+        cls, path: Path, spec: RecordSpec, appended: dict[str, Any]
     ) -> tuple[RecordFile, list[Any]]:
         """The file at ``path`` cut to what the checkpoint's ``appended`` table covers, and the
         records it holds; :class:`CheckpointError` if it no longer holds them."""
         prefix = verified_prefix(path, appended)
-        records = _parse(path, record_type, header, prefix)
+        records = _parse(path, spec, prefix)
         if len(records) != appended[path.name]["rows"]:
             raise CheckpointError(
                 f"{os.fspath(path)!r} holds {len(records)} rows where the checkpoint covers "
@@ -67,7 +87,7 @@ class RecordFile:
         with open(path, "r+b") as file:
             file.truncate(len(prefix))
         hasher = hashlib.sha256(prefix)
-        table = cls(path, record_type, open(path, "ab"), hasher, len(records), len(prefix))
+        table = cls(path, spec, open(path, "ab"), hasher, len(records), len(prefix))
         return table, records
 
     @property
@@ -78,7 +98,7 @@ class RecordFile:
     def append(self, records: Sequence[Any]) -> None:
         """Append the records of ``records`` not yet in the file (those after :attr:`rows`)."""
         for record in records[self._rows:]:
-            self._write(_csv_line(_cells(record)))
+            self._write(_csv_line(self._spec.cells(record)))
             self._rows += 1
 
     def sync(self) -> None:
@@ -128,7 +148,8 @@ def verified_prefix(path: Path, appended: dict[str, Any]) -> bytes:
     return prefix
 
 
-def _parse(path: Path, record_type: type, header: Sequence[str], data: bytes) -> list[Any]:
+def _parse(path: Path, spec: RecordSpec, data: bytes) -> list[Any]:
+    record_type, header = spec.record_type, spec.header
     try:
         rows = list(csv.reader(io.StringIO(data.decode("utf-8"), newline="")))
     except (UnicodeDecodeError, csv.Error) as error:
@@ -148,7 +169,7 @@ def _parse(path: Path, record_type: type, header: Sequence[str], data: bytes) ->
                 raise ValueError(f"{len(cells)} cells, expected {len(fields)}")
             values = zip(fields, cells, strict=True)
             record = record_type(**{f.name: _value(text, hints[f.name]) for f, text in values})
-            if _cells(record) != cells:
+            if spec.cells(record) != cells:
                 raise ValueError("it does not write back to the same text")
         except (ValueError, TypeError) as error:
             raise CheckpointError(
@@ -158,16 +179,17 @@ def _parse(path: Path, record_type: type, header: Sequence[str], data: bytes) ->
     return records
 
 
-def _check_header(record_type: type, header: Sequence[str]) -> None:
+def _check_header(spec: RecordSpec) -> None:
     """Refuse, when a file is made rather than when a resume reads it, a record type whose rows
     could not be read back: a column count that differs, or a field of an unsupported type."""
-    columns = len(dataclasses.fields(record_type))
-    if len(header) != columns:
-        raise TypeError(f"{record_type.__name__} has {columns} fields but {len(header)} columns")
-    for name, annotation in typing.get_type_hints(record_type).items():
+    kind = spec.record_type.__name__
+    columns = len(dataclasses.fields(spec.record_type))
+    if len(spec.header) != columns:
+        raise TypeError(f"{kind} has {columns} fields but {len(spec.header)} columns")
+    for name, annotation in typing.get_type_hints(spec.record_type).items():
         if not _supported(annotation):
             raise TypeError(
-                f"{record_type.__name__}.{name}: {annotation!r} cannot be read back from a CSV "
+                f"{kind}.{name}: {annotation!r} cannot be read back from a CSV "
                 "cell (supported: bool, int, float, str, and each of them | None)"
             )
 
@@ -192,11 +214,6 @@ def _value(text: str, annotation: Any) -> Any:
     if annotation in (int, float, str):
         return annotation(text)
     raise TypeError(f"unsupported record field annotation {annotation!r}")
-
-
-def _cells(record: Any) -> list[str]:
-    """The CSV cells of ``record``: its fields in order."""
-    return [_cell(getattr(record, f.name)) for f in dataclasses.fields(record)]
 
 
 def _cell(value: Any) -> str:

@@ -21,7 +21,6 @@ checkpoint (``checkpoint.json`` and the one before it, :mod:`pmrl._checkpoint`) 
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import errno
 import fcntl
 import os
@@ -33,7 +32,7 @@ import numpy as np
 
 from pmrl import _checkpoint
 from pmrl._checkpoint import covered
-from pmrl._records import RecordFile, verified_prefix
+from pmrl._records import RecordFile, RecordSpec, verified_prefix
 from pmrl.config import Config
 from pmrl.learner import PoincareLearner
 
@@ -58,16 +57,6 @@ class RunWriteError(OSError):
 
 class RunConfigError(ValueError):
     """The run directory's ``config.toml`` does not say what its checkpoint says."""
-
-
-@dataclasses.dataclass(frozen=True)
-class RecordSpec:
-    """One appended record file: the record dataclass and the file's header row."""
-
-    record_type: type
-    header: tuple[str, ...]
-    one_per_trial: bool = False
-    """The file holds one row per completed trial (so a checkpoint covers as many rows)."""
 
 
 class RunFiles:
@@ -176,9 +165,7 @@ class RunFiles:
         self._close_tables()
         for name, spec in self._specs.items():
             with self._writing(self.run_dir / name):
-                self._tables[name] = RecordFile.create(
-                    self.run_dir / name, spec.record_type, spec.header
-                )
+                self._tables[name] = RecordFile.create(self.run_dir / name, spec)
 
     def save(
         self,
@@ -259,7 +246,7 @@ class RunFiles:
         state = _checkpoint.load(self.run_dir, accept=matches_records)
         for name, spec in self._specs.items():
             table, self.records[name] = RecordFile.reopen(
-                self.run_dir / name, spec.record_type, spec.header, state["appended"]
+                self.run_dir / name, spec, state["appended"]
             )
             self._tables[name] = table
         self.state = state

@@ -44,7 +44,8 @@ from numpy.typing import ArrayLike, NDArray
 from pmrl._checkpoint import CheckpointWarning
 from pmrl._core import Walker as SimulatedWalker
 from pmrl._progress import Progress
-from pmrl._run_files import RecordSpec, RunFiles
+from pmrl._records import RecordSpec
+from pmrl._run_files import RunFiles
 from pmrl.config import Config, TrialConfig, load_config
 from pmrl.learner import PoincareLearner, SectionTransition
 
@@ -430,7 +431,12 @@ def _record_files() -> dict[str, RecordSpec]:
     """The record files a run appends to, one row per trial or per greedy evaluation."""
     evaluation_columns = tuple(f.name for f in dataclasses.fields(Evaluation))
     return {
-        TRIALS_NAME: RecordSpec(TrialRecord, tuple(TrialRecord.csv_header()), one_per_trial=True),
+        TRIALS_NAME: RecordSpec(
+            TrialRecord,
+            tuple(TrialRecord.csv_header()),
+            one_per_trial=True,
+            row=TrialRecord.csv_row,
+        ),
         EVALUATIONS_NAME: RecordSpec(Evaluation, evaluation_columns),
     }
 
