@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import cProfile
+import dataclasses
 import json
 import os
 import pstats
@@ -141,10 +142,27 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=os.cpu_count())
     parser.add_argument("--out", default="runs/bench-reproduce")
     parser.add_argument("--profile-trials", type=int, default=40)
+    parser.add_argument(
+        "--config", help="a TOML file of overrides (e.g. a variant of the learning study)"
+    )
+    parser.add_argument(
+        "--table",
+        metavar="SUMMARY_JSON",
+        help="only print the table and the targets of a finished run's summary.json",
+    )
     args = parser.parse_args()
+    if args.table is not None:
+        rows = json.loads(Path(args.table).read_text())
+        done = [pmrl.SeedSummary(**row) for row in rows]
+        print(seed_table(done))
+        print(target_summary(done, first_within=pmrl.load_config(args.preset).trial.n_trials // 2))
+        return
 
-    overrides = {} if args.trials is None else {"trial.n_trials": args.trials}
-    config = pmrl.load_config(args.preset, overrides)
+    config = pmrl.load_config(args.preset, args.config)
+    if args.trials is not None:
+        config = dataclasses.replace(
+            config, trial=dataclasses.replace(config.trial, n_trials=args.trials)
+        )
     out = Path(args.out) / f"{args.preset}-{time.strftime('%Y%m%d-%H%M%S')}"
 
     zero = zero_action_walks(config, resets=5)
