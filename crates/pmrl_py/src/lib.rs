@@ -11,6 +11,7 @@ mod pattern;
 mod plant;
 mod rfwr;
 mod state_machine;
+mod tick;
 mod walker;
 
 use pyo3::prelude::*;
@@ -32,5 +33,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     rfwr::register(m)?;
     state_machine::register(m)?;
     walker::register(m)?;
+    tick::register(m)?;
     Ok(())
 }

@@ -42,7 +42,10 @@ fn config_value(key: &str, value: &Bound<'_, PyAny>) -> PyResult<ConfigValue> {
 }
 
 /// The configuration of `preset` with the overrides of `overrides` (unknown keys named).
-fn config_from(preset: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<WalkerConfig> {
+pub(crate) fn config_from(
+    preset: &str,
+    overrides: Option<&Bound<'_, PyDict>>,
+) -> PyResult<WalkerConfig> {
     let base = WalkerConfig::preset(preset).map_err(sim_error)?;
     let Some(overrides) = overrides else {
         return Ok(base);
@@ -64,7 +67,10 @@ fn config_from(preset: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<
 }
 
 /// A dict `{key: value}` of a configuration (numbers as float, names as str).
-fn config_dict<'py>(py: Python<'py>, config: &WalkerConfig) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn config_dict<'py>(
+    py: Python<'py>,
+    config: &WalkerConfig,
+) -> PyResult<Bound<'py, PyDict>> {
     let dict = PyDict::new(py);
     for entry in config.entries() {
         match entry.value {
@@ -295,6 +301,30 @@ impl SectionResult {
     fn hip_position(&self) -> (f64, f64) {
         let [x, y] = self.inner.hip_position_m;
         (x, y)
+    }
+
+    /// The velocity term of `reward`, Σ w_v·v·Δt (eq. 12), undiscounted.
+    #[getter]
+    fn reward_velocity(&self) -> f64 {
+        self.inner.reward_terms.velocity
+    }
+
+    /// The torque-cost term of `reward`, Σ −w_τ·Σ_j τ_j²·Δt (eq. 12, ≤ 0), undiscounted.
+    #[getter]
+    fn reward_torque(&self) -> f64 {
+        self.inner.reward_terms.torque
+    }
+
+    /// The survival term of `reward` (§IV: per completed half cycle), undiscounted.
+    #[getter]
+    fn reward_survival(&self) -> f64 {
+        self.inner.reward_terms.survival
+    }
+
+    /// The fall penalty in `reward` (§II-D), 0 without a fall.
+    #[getter]
+    fn reward_fall(&self) -> f64 {
+        self.inner.reward_terms.fall
     }
 
     /// The per-tick trace if requested, else None.

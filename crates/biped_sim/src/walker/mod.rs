@@ -6,7 +6,9 @@
 //! - [`Walker`]: `reset(seed)` → the first section; `run_option(u)` → the next one.
 //! - [`SectionResult`]: the state at the section and the option's discounted reward (eq. 15).
 //! - [`initial_step`]: the manually designed start of the gait (§III).
-//! - [`RewardFunction`]: eq. 12 or the survival reward of §IV.
+//! - [`RewardFunction`]: eq. 12 or the survival reward of §IV, and its [`RewardTerms`].
+//! - [`Walker::reset_ticks`] / [`Walker::step_ticks`]: the same trial driven tick by tick by an
+//!   outside policy ([`TickCommand`] → [`TickResult`]).
 
 mod config;
 pub mod initial_step;
@@ -20,6 +22,6 @@ pub use config::{
     RewardKind, WalkerConfig,
 };
 pub use result::SectionResult;
-pub use reward::{OptionReturn, RewardFunction};
-pub use simulated::Walker;
+pub use reward::{OptionReturn, RewardFunction, RewardTerms};
+pub use simulated::{TickCommand, TickResult, Walker};
 pub use trace::Trace;

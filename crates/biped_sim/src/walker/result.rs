@@ -1,5 +1,6 @@
 //! [`SectionResult`]: what one option (section to section) returns to the learner.
 
+use super::reward::RewardTerms;
 use super::trace::Trace;
 use crate::gait::Section;
 
@@ -34,6 +35,9 @@ pub struct SectionResult {
     pub steps: u32,
     /// Hip position `[x, y]` at the end, m.
     pub hip_position_m: [f64; 2],
+    /// The terms of `reward` summed apart (velocity, torque cost, survival, fall penalty),
+    /// undiscounted; `reward` is their sum up to rounding.
+    pub reward_terms: RewardTerms,
     /// The per-tick trace, if requested.
     pub trace: Option<Trace>,
 }

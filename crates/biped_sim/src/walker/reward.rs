@@ -41,6 +41,25 @@ impl RewardFunction {
         }
     }
 
+    /// The same step's reward split into its terms (see [`RewardTerms`]): the velocity term
+    /// `w_v·v·Δt` and the torque term `−w_τ·Σ_j τ_j²·Δt` for `"velocity_cost"`, both 0 for
+    /// `"survival"`. Their sum equals [`Self::step`] up to rounding (one multiplication by Δt
+    /// there, two here), so the total is computed by `step` alone and never from the terms.
+    #[inline]
+    pub fn terms(&self, torques_n_m: &[f64; 4], forward_velocity_m_s: f64) -> RewardTerms {
+        match self.kind {
+            RewardKind::VelocityCost => {
+                let effort: f64 = torques_n_m.iter().map(|t| t * t).sum();
+                RewardTerms {
+                    velocity: self.velocity_weight * forward_velocity_m_s * self.timestep_s,
+                    torque: -self.torque_cost_weight * effort * self.timestep_s,
+                    ..RewardTerms::default()
+                }
+            }
+            RewardKind::Survival => RewardTerms::default(),
+        }
+    }
+
     /// Extra reward of the step that completes a half cycle (reaches the next section) without a
     /// fall: the survival reward for `"survival"`, else 0.
     pub fn half_cycle(&self) -> f64 {
@@ -56,6 +75,32 @@ impl RewardFunction {
     }
 }
 
+/// Undiscounted sums of the reward's terms over some steps (an option, a frame skip), for
+/// reporting them apart (Gymnasium's `info`, as Walker2d-v5 does). Signed contributions: the
+/// reward over the same steps is their sum up to rounding; the learner uses the reward itself.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RewardTerms {
+    /// `Σ w_v·v·Δt`: forward hip velocity (eq. 12), i.e. `w_v` × the distance walked, m.
+    pub velocity: f64,
+    /// `Σ −w_τ·Σ_j τ_j²·Δt`: the torque cost (eq. 12), ≤ 0.
+    pub torque: f64,
+    /// The survival reward of completed half cycles (§IV), ≥ 0.
+    pub survival: f64,
+    /// The fall penalty, if the robot fell (§II-D), else 0.
+    pub fall: f64,
+}
+
+impl RewardTerms {
+    /// Adds `other` term by term.
+    #[inline]
+    pub fn add(&mut self, other: &RewardTerms) {
+        self.velocity += other.velocity;
+        self.torque += other.torque;
+        self.survival += other.survival;
+        self.fall += other.fall;
+    }
+}
+
 /// The return of one option as eq. 15 needs it: `Σ_{i<n} γ^i r_i` (the reward of the i-th step
 /// after the section weighted by γ^i, i.e. γ^(k−t−1) r(k)) and `γ^n` after n steps.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,6 +112,8 @@ pub struct OptionReturn {
     pub discount: f64,
     /// Σ r_i so far.
     pub undiscounted: f64,
+    /// The reward's terms summed so far, undiscounted.
+    pub terms: RewardTerms,
 }
 
 impl OptionReturn {
@@ -77,14 +124,16 @@ impl OptionReturn {
             discounted: 0.0,
             discount: 1.0,
             undiscounted: 0.0,
+            terms: RewardTerms::default(),
         }
     }
 
-    /// Adds the reward of the next step.
+    /// Adds the next step: its reward and the same reward's terms.
     #[inline]
-    pub fn push(&mut self, reward: f64) {
+    pub fn push(&mut self, reward: f64, terms: &RewardTerms) {
         self.discounted += self.discount * reward;
         self.undiscounted += reward;
         self.discount *= self.gamma;
+        self.terms.add(terms);
     }
 }

@@ -3,7 +3,7 @@
 use super::config::{ActionKind, PatternSource, WalkerConfig};
 use super::initial_step::{pattern_start_state, standing_start_state, InitialNoise};
 use super::result::SectionResult;
-use super::reward::{OptionReturn, RewardFunction};
+use super::reward::{OptionReturn, RewardFunction, RewardTerms};
 use super::trace::Trace;
 use crate::controller::{ControllerParams, WalkingController};
 use crate::gait::{Leg, Section};
@@ -14,6 +14,10 @@ use crate::plant::{BipedPlant, Coordinates};
 use crate::state_machine::{record_gait, RecordingOptions, StateMachineController};
 use crate::{Action, Error, Result, SensorReading};
 
+mod tick_level;
+
+pub use tick_level::{TickCommand, TickResult};
+
 /// Where the walker is in its trial.
 #[derive(Debug, Clone, PartialEq)]
 enum Status {
@@ -21,6 +25,8 @@ enum Status {
     NotReset,
     /// At a section, waiting for the next action.
     AtSection,
+    /// In a tick-level trial (see [`tick_level`]), waiting for the next command.
+    Ticking,
     /// The trial is over (why).
     Over(String),
 }
@@ -192,11 +198,11 @@ impl Walker {
                     return Ok(None);
                 }
             }
-            let (_, reward, fell) = self.step_plant(&torques)?;
-            ret.push(reward);
+            let step = self.step_plant(&torques)?;
+            ret.push(step.reward, &step.terms);
             let timed_out = self.ticks >= self.limits.time_ticks;
-            if fell || timed_out {
-                return Ok(Some(self.finish(*ret, None, fell, timed_out, None, 0)));
+            if step.fell || timed_out {
+                return Ok(Some(self.finish(*ret, None, step.fell, timed_out, None, 0)));
             }
         }
     }
@@ -216,6 +222,11 @@ impl Walker {
         match &self.status {
             Status::AtSection => {}
             Status::NotReset => return Err(Error::TrialOver("never reset".to_owned())),
+            Status::Ticking => {
+                return Err(Error::TrialOver(
+                    "a tick-level trial is running: call reset for options".to_owned(),
+                ))
+            }
             Status::Over(why) => return Err(Error::TrialOver(why.clone())),
         }
         self.controller.set_action(action)?;
@@ -266,9 +277,14 @@ impl Walker {
         let start_ticks = self.ticks;
         loop {
             let torques = self.pending_torques;
-            let (reading, mut reward, fell) = self.step_plant(&torques)?;
+            let PlantStep {
+                reading,
+                mut reward,
+                mut terms,
+                fell,
+            } = self.step_plant(&torques)?;
             if fell {
-                ret.push(reward);
+                ret.push(reward, &terms);
                 return Ok(self.finish(ret, rows, true, false, None, start_ticks));
             }
             let stance = self.controller.stance();
@@ -290,8 +306,9 @@ impl Walker {
             let section = self.controller.section_crossed();
             if section.is_some() {
                 reward += section_reward;
+                terms.survival += section_reward;
             }
-            ret.push(reward);
+            ret.push(reward, &terms);
             let timed_out = self.ticks >= self.limits.time_ticks
                 || (self.limits.steps > 0 && self.touchdowns >= self.limits.steps);
             if section.is_some() || timed_out {
@@ -302,17 +319,25 @@ impl Walker {
 
     /// One 1 ms physics step under `torques` (N·m): steps the plant, counts the tick, and
     /// returns the new sensor reading, the step's reward (eq. 12 or zero, plus the fall penalty
-    /// when the hip dropped below the fall height) and whether the robot fell.
-    fn step_plant(&mut self, torques: &[f64; 4]) -> Result<(SensorReading, f64, bool)> {
+    /// when the hip dropped below the fall height) with its terms, and whether the robot fell.
+    fn step_plant(&mut self, torques: &[f64; 4]) -> Result<PlantStep> {
         self.plant.step(torques)?;
         self.ticks += 1;
         let reading = self.plant.sense();
         let fell = self.plant.hip_height_m() < self.config.fall_height_m;
-        let mut reward = self.reward.step(torques, reading.hip_velocity_m_s[0]);
+        let forward = reading.hip_velocity_m_s[0];
+        let mut reward = self.reward.step(torques, forward);
+        let mut terms = self.reward.terms(torques, forward);
         if fell {
             reward += self.reward.fall();
+            terms.fall += self.reward.fall();
         }
-        Ok((reading, reward, fell))
+        Ok(PlantStep {
+            reading,
+            reward,
+            terms,
+            fell,
+        })
     }
 
     /// The result at the current state of the option that started at tick `start_ticks`;
@@ -347,9 +372,20 @@ impl Walker {
             time_s: self.plant.time_s(),
             steps: self.touchdowns,
             hip_position_m: self.plant.hip_position_m(),
+            reward_terms: ret.terms,
             trace,
         }
     }
+}
+
+/// What one 1 ms plant step of [`Walker::step_plant`] produced.
+struct PlantStep {
+    reading: SensorReading,
+    /// The step's reward, fall penalty included (the one sum the learner sees).
+    reward: f64,
+    /// The same reward's terms.
+    terms: RewardTerms,
+    fell: bool,
 }
 
 /// Appends one tick to the trace.
