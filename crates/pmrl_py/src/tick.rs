@@ -1,5 +1,5 @@
-//! `pmrl.TickWalker` and `pmrl.TickResult`: the simulated trial driven tick by tick by an
-//! outside policy (`biped_sim::walker::Walker::step_ticks`), for `pmrl/Biped-v0`.
+//! `pmrl._core.TickWalker` and `pmrl._core.TickResult`: the simulated trial driven tick by tick
+//! by an outside policy (`biped_sim::walker::Walker::step_ticks`), for `pmrl/Biped-v0`.
 
 use biped_sim::walker::{TickCommand, TickResult as CoreResult, Walker as CoreWalker};
 use biped_sim::JOINT_COUNT;
