@@ -73,8 +73,12 @@ def run_cmaes(
         raise ValueError(f"budget_trials = {budget_trials!r}: expected at least 1 trial")
     started = time.perf_counter()
     min_speed = MIN_SPEED_M_S[preset]
-    train_env = TrialRecorder(PoincareWalkerEnv(preset, **(env_kwargs or {})), min_speed_m_s=min_speed)
-    eval_env = TrialRecorder(PoincareWalkerEnv(preset, **(env_kwargs or {})), min_speed_m_s=min_speed)
+    train_env = TrialRecorder(
+        PoincareWalkerEnv(preset, **(env_kwargs or {})), min_speed_m_s=min_speed
+    )
+    eval_env = TrialRecorder(
+        PoincareWalkerEnv(preset, **(env_kwargs or {})), min_speed_m_s=min_speed
+    )
     train_env.reset(seed=seed)
     eval_env.reset(seed=seed)
     actions = train_env.action_space.shape[0]
@@ -89,8 +93,7 @@ def run_cmaes(
         candidates = strategy.ask()
         candidates = candidates[: budget_trials - len(train_env.trials)]
         fitness = [
-            -run_episode(train_env, policy, np.asarray(c), actions).trial_return
-            for c in candidates
+            -run_episode(train_env, policy, np.asarray(c), actions).trial_return for c in candidates
         ]
         if len(candidates) == strategy.popsize:
             strategy.tell(candidates, fitness)
@@ -98,7 +101,7 @@ def run_cmaes(
         greedy = run_episode(eval_env, policy, mean, actions)
         evaluations.append(Evaluation(after_trials=len(train_env.trials), trial=greedy))
     return RunResult(
-        method=f"cmaes-{policy}",
+        method="cmaes-const" if policy == "constant" else "cmaes-linear",
         seed=seed,
         budget_trials=budget_trials,
         trials=tuple(train_env.trials),

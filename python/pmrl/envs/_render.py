@@ -24,9 +24,7 @@ LEG_COLOURS = ("tab:blue", "tab:red")
 """Left leg, right leg."""
 
 
-def leg_points(
-    q: NDArray[np.float64], params: Mapping[str, float]
-) -> list[NDArray[np.float64]]:
+def leg_points(q: NDArray[np.float64], params: Mapping[str, float]) -> list[NDArray[np.float64]]:
     """Hip, knee and foot-centre positions ``(3, 2)`` [m] of the left and the right leg at ``q``
     (``[x_hip, y_hip, hip_L, knee_L, hip_R, knee_R]``)."""
     hip = np.array([q[0], q[1]])

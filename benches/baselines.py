@@ -1,0 +1,171 @@
+"""How many trials do other methods need? The sample-efficiency comparison of issue 12.
+
+Run: python benches/baselines.py [--methods pmrl,cmaes-const,cmaes-linear,sac,ppo,sac-biped]
+[--seeds 0-9] [--budget 2000] [--biped-ticks 3000000] [--jobs 1] [--out runs/baselines]
+[--docs docs/baselines.md] [--figure docs/images/baselines.png]
+
+Every method runs on the ``sim`` preset's problem and is counted by the same recorder with the
+same success test (:func:`pmrl.baselines.success.trial_succeeds`, issue 14: 15 s without a fall
+at a mean forward hip speed of at least 0.15 m/s). Each (method, seed) is saved to
+``--out/<method>/seed<N>.json`` as it ends; a saved pair is not run again, so the bench is
+resumable and can be run in pieces (one method, a few seeds at a time). At the end it writes the
+table of every saved result to ``--docs`` and the success-rate figure to ``--figure``
+(``--report-only``: only that).
+
+Methods: ``pmrl`` (the learner, ``pmrl.train``'s trials), ``cmaes-const`` / ``cmaes-linear``
+(CMA-ES on u = b / u = K x̃ + b), ``sac`` / ``ppo`` (stable-baselines3 on
+``pmrl/PoincareWalker-v0``) and ``sac-biped`` (SAC on ``pmrl/Biped-v0``). Option-level methods
+get ``--budget`` trials; ``sac-biped`` gets ``--biped-ticks`` simulated 1 ms ticks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+from pmrl.baselines import runs
+from pmrl.baselines.runs import RunResult
+
+METHODS = ("pmrl", "cmaes-const", "cmaes-linear", "sac", "ppo", "sac-biped")
+"""Every method, in the table's order."""
+
+
+def run_one(method: str, seed: int, budget: int, biped_ticks: int) -> RunResult:
+    """Runs ``method`` on ``seed`` (imports the optional packages it needs only here)."""
+    if method == "pmrl":
+        from pmrl.baselines.learner import run_learner
+
+        return run_learner(seed=seed, budget_trials=budget)
+    if method.startswith("cmaes-"):
+        from pmrl.baselines.cmaes import run_cmaes
+
+        policy = "constant" if method == "cmaes-const" else "linear"
+        return run_cmaes(policy, seed=seed, budget_trials=budget)
+    from pmrl.baselines import sb3
+
+    runner: Callable[..., RunResult] = {
+        "sac": sb3.run_sac_option,
+        "ppo": sb3.run_ppo_option,
+        "sac-biped": sb3.run_sac_biped,
+    }[method]
+    if method == "sac-biped":
+        return runner(seed=seed, budget_ticks=biped_ticks)
+    return runner(seed=seed, budget_trials=budget)
+
+
+def _run_and_save(out: Path, method: str, seed: int, budget: int, biped_ticks: int) -> str:
+    result = run_one(method, seed, budget, biped_ticks)
+    path = runs.save(out, result)
+    first = result.first_success
+    return (
+        f"{method} seed {seed}: {len(result.trials)} trials, first success "
+        f"{first.trials if first else 'none'}, {result.wall_s:.0f} s wall -> {path}"
+    )
+
+
+def _seeds(text: str) -> list[int]:
+    """``"0-9"`` or ``"0,3,5"`` or ``"4"``."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        low, _, high = part.partition("-")
+        seeds.extend(range(int(low), int(high or low) + 1))
+    if not seeds or min(seeds) < 0:
+        raise argparse.ArgumentTypeError(f"--seeds {text!r}: expected e.g. 0-9 or 0,3,5")
+    return seeds
+
+
+def _methods(text: str) -> list[str]:
+    methods = [m.strip() for m in text.split(",") if m.strip()]
+    unknown = [m for m in methods if m not in METHODS]
+    if unknown or not methods:
+        raise argparse.ArgumentTypeError(f"--methods: {unknown} not among {list(METHODS)}")
+    return methods
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--methods", type=_methods, default=list(METHODS))
+    parser.add_argument("--seeds", type=_seeds, default=list(range(10)))
+    parser.add_argument("--budget", type=int, default=2000, help="trials per run")
+    parser.add_argument("--biped-ticks", type=int, default=3_000_000, help="sac-biped ticks")
+    parser.add_argument("--jobs", type=int, default=1, help="runs in parallel processes")
+    parser.add_argument("--out", type=Path, default=Path("runs/baselines"))
+    parser.add_argument("--docs", type=Path, default=Path("docs/baselines.md"))
+    parser.add_argument("--figure", type=Path, default=Path("docs/images/baselines.png"))
+    parser.add_argument("--report-only", action="store_true", help="only rewrite the docs")
+    args = parser.parse_args(argv)
+    if args.budget < 1 or args.biped_ticks < 1 or args.jobs < 1:
+        parser.error("--budget, --biped-ticks and --jobs must be at least 1")
+
+    if not args.report_only:
+        todo = [
+            (m, s)
+            for m in args.methods
+            for s in args.seeds
+            if not runs.result_path(args.out, m, s).exists()
+        ]
+        print(f"{len(todo)} runs to do ({len(args.methods) * len(args.seeds) - len(todo)} saved)")
+        started = time.perf_counter()
+        if args.jobs == 1:
+            for m, s in todo:
+                print(_run_and_save(args.out, m, s, args.budget, args.biped_ticks), flush=True)
+        else:
+            with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+                futures = [
+                    pool.submit(_run_and_save, args.out, m, s, args.budget, args.biped_ticks)
+                    for m, s in todo
+                ]
+                for future in futures:
+                    print(future.result(), flush=True)
+        print(f"wall time {time.perf_counter() - started:.0f} s")
+    write_report(args.out, args.docs, args.figure, " ".join(argv or []))
+
+
+def write_report(out: Path, docs: Path, figure: Path, command: str) -> None:
+    """The table of every saved result under ``out`` into ``docs``, the figure into
+    ``figure``."""
+    from pmrl.baselines.summary import markdown_table, success_rate_figure
+
+    results = runs.load_all(out, METHODS)
+    success_rate_figure(results, figure)
+    settings = "\n".join(
+        f"- `{method}`: {', '.join(f'{k} = {v}' for k, v in rs[0].settings.items())}"
+        for method, rs in results.items()
+        if rs
+    )
+    relative = figure.relative_to(docs.parent) if figure.is_relative_to(docs.parent) else figure
+    docs.parent.mkdir(parents=True, exist_ok=True)
+    docs.write_text(
+        DOC_TEMPLATE.format(
+            command=f"python benches/baselines.py {command}".strip(),
+            table=markdown_table(results),
+            settings=settings,
+            figure=relative,
+        )
+    )
+    print(f"wrote {docs} and {figure}")
+
+
+DOC_TEMPLATE = """# Baselines: how many trials do other methods need?
+
+Written by `{command}` (issue 12). Every method runs on the `sim` preset's problem and is
+counted by one recorder with one success test (issue 14): a trial succeeds when it reaches the
+15 s limit without a fall at a mean forward hip speed of at least 0.15 m/s. "Greedy success" is
+the first greedy evaluation (the policy without exploration, not counted as a training trial)
+that succeeds; the counts are those of the training trials before it. Cells: median [min-max]
+over seeds; a seed that never got there counts as "none" (beyond its budget).
+
+{table}
+![Success rate against trials]({figure})
+
+## Settings
+
+{settings}
+"""
+
+
+if __name__ == "__main__":
+    main()
