@@ -21,6 +21,7 @@ get ``--budget`` trials; ``sac-biped`` gets ``--biped-ticks`` simulated 1 ms tic
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -121,7 +122,7 @@ def main(argv: list[str] | None = None) -> None:
                 for future in futures:
                     print(future.result(), flush=True)
         print(f"wall time {time.perf_counter() - started:.0f} s")
-    write_report(args.out, args.docs, args.figure, " ".join(argv or []))
+    write_report(args.out, args.docs, args.figure, " ".join(sys.argv[1:] if argv is None else argv))
 
 
 def write_report(out: Path, docs: Path, figure: Path, command: str) -> None:
@@ -151,12 +152,16 @@ def write_report(out: Path, docs: Path, figure: Path, command: str) -> None:
 
 DOC_TEMPLATE = """# Baselines: how many trials do other methods need?
 
-Written by `{command}` (issue 12). Every method runs on the `sim` preset's problem and is
-counted by one recorder with one success test (issue 14): a trial succeeds when it reaches the
-15 s limit without a fall at a mean forward hip speed of at least 0.15 m/s. "Greedy success" is
-the first greedy evaluation (the policy without exploration, not counted as a training trial)
-that succeeds; the counts are those of the training trials before it. Cells: median [min-max]
-over seeds; a seed that never got there counts as "none" (beyond its budget).
+Written by (issue 12):
+
+    {command}
+
+Every method runs on the `sim` preset's problem and is counted by one recorder with one success
+test (issue 14): a trial succeeds when it reaches the 15 s limit without a fall at a mean forward
+hip speed of at least 0.15 m/s. "Greedy success" is the first greedy evaluation (the policy
+without exploration, not counted as a training trial) that succeeds; the counts are those of the
+training trials before it. Cells: median [min-max] over seeds; a seed that never got there counts
+as "none" (beyond its budget), and "-" means no seed did.
 
 {table}
 ![Success rate against trials]({figure})

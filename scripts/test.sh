@@ -11,7 +11,11 @@ cargo test --workspace --exclude pmrl_py --quiet
 
 echo "== build and install the package with its test extras"
 python3 -m pip install --quiet --upgrade pip
-python3 -m pip install --quiet ".[test]"
+# The gym extra (Gymnasium, cma) always; the baselines extra (stable-baselines3 and torch, about
+# 5 GB, 12 min to install here) only with PMRL_TEST_BASELINES=1, else its tests are skipped.
+extras="test,gym"
+if [ "${PMRL_TEST_BASELINES:-0}" = "1" ]; then extras="test,baselines"; fi
+python3 -m pip install --quiet ".[$extras]"
 
 echo "== ruff / stubtest"
 python3 -m ruff check python tests benches

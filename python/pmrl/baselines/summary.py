@@ -20,6 +20,8 @@ def _counts(
     that never reached the milestone counting as beyond its budget."""
     reached = [m for m in (milestone(r) for r in runs) if m is not None]
     cells = [f"{len(reached)}/{len(runs)}"]
+    if not reached:
+        return cells[0], "-", "-", "-"
     for field in ("trials", "sim_s", "ticks"):
         values = sorted(
             [getattr(m, field) for m in reached] + [np.inf] * (len(runs) - len(reached))
@@ -73,9 +75,17 @@ def markdown_table(results: Mapping[str, Sequence[RunResult]]) -> str:
     return header + "\n".join(rows) + "\n"
 
 
+def _window_sums(successes: Sequence[bool]) -> np.ndarray:
+    """Successes among the last :data:`WINDOW_TRIALS` trials (fewer at the start), per trial."""
+    total = np.cumsum(np.asarray(successes, dtype=float))
+    shifted = np.concatenate([np.zeros(WINDOW_TRIALS), total])[: len(total)]
+    return total - shifted
+
+
 def success_rate_figure(results: Mapping[str, Sequence[RunResult]], path: Path) -> None:
-    """Success rate over the last :data:`WINDOW_TRIALS` training trials against the trial
-    number, each method's median over seeds with its min-max band; PNG at ``path``."""
+    """Success rate over the last :data:`WINDOW_TRIALS` training trials (all of them before
+    trial 20) against the trial number, each method's median over seeds with its min-max band;
+    PNG at ``path``."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -86,11 +96,9 @@ def success_rate_figure(results: Mapping[str, Sequence[RunResult]], path: Path) 
         if not runs:
             continue
         length = min(len(r.trials) for r in runs)
-        kernel = np.ones(WINDOW_TRIALS) / WINDOW_TRIALS
-        rates = np.array(
-            [np.convolve([t.success for t in r.trials[:length]], kernel)[:length] for r in runs]
-        )
         trials = np.arange(1, length + 1)
+        sums = np.array([_window_sums([t.success for t in r.trials[:length]]) for r in runs])
+        rates = sums / np.minimum(trials, WINDOW_TRIALS)
         (line,) = axes.plot(trials, np.median(rates, axis=0), label=f"{method} ({len(runs)})")
         axes.fill_between(
             trials, rates.min(axis=0), rates.max(axis=0), color=line.get_color(), alpha=0.15
