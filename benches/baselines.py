@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -47,14 +46,11 @@ def run_one(method: str, seed: int, budget: int, biped_ticks: int) -> RunResult:
         return run_cmaes(policy, seed=seed, budget_trials=budget)
     from pmrl.baselines import sb3
 
-    runner: Callable[..., RunResult] = {
-        "sac": sb3.run_sac_option,
-        "ppo": sb3.run_ppo_option,
-        "sac-biped": sb3.run_sac_biped,
-    }[method]
-    if method == "sac-biped":
-        return runner(seed=seed, budget_ticks=biped_ticks)
-    return runner(seed=seed, budget_trials=budget)
+    if method == "sac":
+        return sb3.run_sac_option(seed=seed, budget_trials=budget)
+    if method == "ppo":
+        return sb3.run_ppo_option(seed=seed, budget_trials=budget)
+    return sb3.run_sac_biped(seed=seed, budget_ticks=biped_ticks)
 
 
 def _run_and_save(out: Path, method: str, seed: int, budget: int, biped_ticks: int) -> str:

@@ -62,7 +62,6 @@ def run_cmaes(
     seed: int,
     budget_trials: int,
     preset: str = "sim",
-    env_kwargs: dict[str, Any] | None = None,
 ) -> RunResult:
     """CMA-ES on ``policy`` for ``budget_trials`` training trials (the last generation may be
     cut short), seeded with ``seed`` (the ``cma`` seed is ``seed + 1``: ``cma`` takes 0 as "no
@@ -73,16 +72,13 @@ def run_cmaes(
         raise ValueError(f"budget_trials = {budget_trials!r}: expected at least 1 trial")
     started = time.perf_counter()
     min_speed = MIN_SPEED_M_S[preset]
-    train_env = TrialRecorder(
-        PoincareWalkerEnv(preset, **(env_kwargs or {})), min_speed_m_s=min_speed
-    )
-    eval_env = TrialRecorder(
-        PoincareWalkerEnv(preset, **(env_kwargs or {})), min_speed_m_s=min_speed
-    )
+    problem = PoincareWalkerEnv(preset)
+    train_env = TrialRecorder(problem, min_speed_m_s=min_speed)
+    eval_env = TrialRecorder(PoincareWalkerEnv(preset), min_speed_m_s=min_speed)
     train_env.reset(seed=seed)
     eval_env.reset(seed=seed)
-    actions = train_env.action_space.shape[0]
-    low, high = train_env.action_space.low, train_env.action_space.high
+    low, high = problem.action_low, problem.action_high
+    actions = low.size
     dimension = actions if policy == "constant" else 3 * actions
     options: dict[str, Any] = {"seed": seed + 1, "verbose": -9, "verb_log": 0, "verb_disp": 0}
     if policy == "constant":

@@ -66,4 +66,4 @@ class TrialRecorder(gym.Wrapper[Any, Any, Any, Any]):
                     ),
                 )
             )
-        return observation, reward, terminated, truncated, info
+        return observation, float(reward), terminated, truncated, info

@@ -241,8 +241,8 @@ def _run(
 def option_discount(preset: str = "sim") -> float:
     """γ over a nominal half cycle of ``preset``'s walker, ``discount_per_step ** (T/2 / Δt)``."""
     walker = PoincareWalkerEnv(preset).walker
-    ticks = walker.config["period_s"] / 2 / walker.params["timestep_s"]
-    return float(walker.config["discount_per_step"] ** ticks)
+    ticks = float(walker.config["period_s"]) / 2 / walker.params["timestep_s"]
+    return float(walker.config["discount_per_step"]) ** ticks
 
 
 def run_sac_option(

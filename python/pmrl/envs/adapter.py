@@ -43,14 +43,16 @@ class EnvWalker:
     not)."""
 
     def __init__(self, env: gym.Env[Any, Any]) -> None:
-        if not isinstance(env.unwrapped, PoincareWalkerEnv):
+        unwrapped = env.unwrapped
+        if not isinstance(unwrapped, PoincareWalkerEnv):
             raise TypeError(f"env = {env!r}: expected a pmrl/PoincareWalker-v0 environment")
         self.env = env
+        self._walker_env = unwrapped
 
     @property
     def config(self) -> dict[str, Any]:
         """Every walker key in use (``pmrl.Walker.config`` of the environment's walker)."""
-        return dict(self.env.unwrapped.walker.config)
+        return dict(self._walker_env.walker.config)
 
     def reset(self, seed: int = 0) -> EnvSection:
         """``env.reset`` with the walker reset seed ``seed``; the initial step's result."""

@@ -154,11 +154,13 @@ class BipedEnv(gym.Env[NDArray[np.float64], NDArray[np.float64]]):
                 "(the survival reward is paid per half cycle of the walking controller)"
             )
         self._params = {
-            key.removeprefix("plant."): value
+            key.removeprefix("plant."): float(value)
             for key, value in self.walker.config.items()
             if key.startswith("plant.")
         }
         bound = max_torque_n_m if control == "torque" else target_limit_rad
+        self.action_bound = float(bound)
+        """The action box is ±this in every joint (N·m or rad)."""
         self.action_space = gym.spaces.Box(-bound, bound, shape=(4,), dtype=np.float64)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(13,), dtype=np.float64)
         self._start_x_m = 0.0
@@ -182,7 +184,7 @@ class BipedEnv(gym.Env[NDArray[np.float64], NDArray[np.float64]]):
                 f"action of shape {command.shape}: expected shape (4,) "
                 "([hip_L, knee_L, hip_R, knee_R])"
             )
-        command = np.clip(command, self.action_space.low, self.action_space.high)
+        command = np.clip(command, -self.action_bound, self.action_bound)
         if self.control == "torque":
             result = self.walker.step_torques(command, ticks=self.frame_skip)
         else:

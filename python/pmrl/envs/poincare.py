@@ -120,6 +120,7 @@ class PoincareWalkerEnv(gym.Env[NDArray[np.float64], NDArray[np.float64]]):
                 f"preset {preset!r}: learner.action_low has {low.size} values, the walker's "
                 f"action takes {self.walker.action_size}"
             )
+        self.action_low, self.action_high = low, high
         self.action_space = gym.spaces.Box(low, high, dtype=np.float64)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(2,), dtype=np.float64)
         self._start_x_m = 0.0
@@ -142,12 +143,12 @@ class PoincareWalkerEnv(gym.Env[NDArray[np.float64], NDArray[np.float64]]):
         self, action: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], float, bool, bool, dict[str, Any]]:
         u = np.asarray(action, dtype=np.float64)
-        if u.shape != self.action_space.shape:
+        if u.shape != self.action_low.shape:
             raise ValueError(
-                f"action of shape {u.shape}: expected shape {self.action_space.shape} "
+                f"action of shape {u.shape}: expected shape {self.action_low.shape} "
                 f"(the via-point offsets in rad)"
             )
-        result = self.walker.run_option(np.clip(u, self.action_space.low, self.action_space.high))
+        result = self.walker.run_option(np.clip(u, self.action_low, self.action_high))
         return (
             np.array(result.x),
             result.reward,
