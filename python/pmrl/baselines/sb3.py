@@ -122,7 +122,9 @@ class SemiMdpReplayBuffer(ReplayBuffer):
 
 
 class _Budget(BaseCallback):
-    """Stops training at the trial or tick budget and walks a greedy trial on schedule."""
+    """Stops training at the trial or tick budget and walks a greedy trial on schedule. With
+    several environments (PPO) the trials that end in the same vectorised step all count, so a
+    run may end a few trials past its budget."""
 
     def __init__(
         self,

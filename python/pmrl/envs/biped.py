@@ -19,8 +19,8 @@ CONTROLS = ("torque", "pd")
 DEFAULT_FRAME_SKIP = 10
 """1 ms ticks per step: 100 Hz control (BipedalWalker-v3 and Walker2d-v5 act at 50-125 Hz)."""
 DEFAULT_MAX_TORQUE_N_M = 3.0
-"""Bound of the torque action, N·m: above the walking pattern's largest PD torque (about 2 N·m
-at the stance knee in the ``sim`` gait)."""
+"""Bound of the torque action, N·m: above the largest PD torque of a 15 s ``sim`` walk (2.8 N·m
+at the knees, 1.9 at the hips, with the constant offsets hip +0.4, knee −0.2 rad)."""
 DEFAULT_TARGET_LIMIT_RAD = 1.2
 """Bound of the PD-target action, ±rad, for every joint (the human pattern's joints stay within
 ±0.8 rad)."""

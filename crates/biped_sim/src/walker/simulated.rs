@@ -125,7 +125,8 @@ impl Walker {
         self.plant.state()
     }
 
-    /// Whether the trial is over (or never started): `run_option` needs a `reset` first.
+    /// Whether the trial is over (or never started, or a tick-level trial runs): `run_option`
+    /// needs a `reset` first.
     pub fn done(&self) -> bool {
         self.status != Status::AtSection
     }
