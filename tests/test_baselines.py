@@ -24,29 +24,26 @@ from pmrl.baselines.cmaes import policy_action, run_cmaes  # noqa: E402
 from pmrl.baselines.learner import run_learner  # noqa: E402
 from pmrl.baselines.recorder import Trial, TrialRecorder  # noqa: E402
 from pmrl.baselines.runs import Evaluation, RunResult  # noqa: E402
-from pmrl.baselines.success import trial_succeeds  # noqa: E402
+from pmrl.baselines.success import mean_speed, trial_succeeds  # noqa: E402
 from pmrl.envs import BipedEnv, PoincareWalkerEnv  # noqa: E402
 
 BENCH = Path(__file__).resolve().parents[1] / "benches" / "baselines.py"
 
 
 def test_a_shuffle_is_not_a_success_a_walk_is():
-    rule = {"reached_limit": True, "duration_s": 15.0, "min_speed_m_s": 0.15}
-    assert not trial_succeeds(fell=False, distance_m=0.3, **rule)
-    assert trial_succeeds(fell=False, distance_m=0.2 * 15.0, **rule)
-    assert trial_succeeds(fell=False, distance_m=2.25, **rule)
-    assert not trial_succeeds(fell=True, distance_m=3.0, **rule)
-    assert not trial_succeeds(
-        fell=False, reached_limit=False, distance_m=3.0, duration_s=15.0, min_speed_m_s=0.15
-    )
-    with pytest.raises(ValueError, match="duration_s"):
-        trial_succeeds(fell=False, distance_m=1.0, **{**rule, "duration_s": 0.0})
+    rule = {"timed_out": True, "min_speed_m_s": 0.15}
+    assert not trial_succeeds(fell=False, mean_speed_m_s=mean_speed(0.3, 15.0), **rule)
+    assert trial_succeeds(fell=False, mean_speed_m_s=mean_speed(0.2 * 15.0, 15.0), **rule)
+    assert trial_succeeds(fell=False, mean_speed_m_s=0.15, **rule)
+    assert not trial_succeeds(fell=True, mean_speed_m_s=0.2, **rule)
+    assert not trial_succeeds(fell=False, timed_out=False, mean_speed_m_s=0.2, min_speed_m_s=0.15)
+    assert mean_speed(1.0, 0.0) == 0.0
 
 
 @pytest.mark.parametrize("env_class", [PoincareWalkerEnv, BipedEnv])
 def test_recorder_counts_every_tick_of_a_trial(env_class):
     env = TrialRecorder(env_class(time_limit_s=1.0), min_speed_m_s=0.15)
-    env.reset(seed=0)
+    _, first = env.reset(seed=0)
     done, total = False, 0.0
     while not done:
         _, reward, terminated, truncated, info = env.step(np.zeros(env.action_space.shape))
@@ -55,7 +52,9 @@ def test_recorder_counts_every_tick_of_a_trial(env_class):
     (trial,) = env.trials
     assert trial.ticks == round(info["time_s"] / 0.001)
     assert trial.trial_return == total and trial.duration_s == info["time_s"]
-    assert trial.distance_m == info["hip_position"][0]
+    assert trial.distance_m == info["hip_position"][0] - first["hip_position"][0]
+    walked = info["time_s"] - first["time_s"]
+    assert trial.mean_speed_m_s == trial.distance_m / walked
 
 
 def _trial(success, duration=15.0):
@@ -64,6 +63,7 @@ def _trial(success, duration=15.0):
         duration_s=duration,
         ticks=int(duration * 1000),
         distance_m=3.0 if success else 0.1,
+        mean_speed_m_s=0.2 if success else 0.01,
         fell=False,
         success=success,
     )
@@ -110,6 +110,7 @@ def test_learner_row_is_pmrl_train(tmp_path):
     trained = pmrl.train(config, out_dir=tmp_path, progress=False)
     assert [t.trial_return for t in result.trials] == [r.trial_return for r in trained.records]
     assert [t.duration_s for t in result.trials] == [r.duration_s for r in trained.records]
+    assert [t.success for t in result.trials] == [r.success for r in trained.records]
     assert [t.ticks for t in result.trials] == [r.sim_ticks for r in trained.records]
     assert [e.after_trials for e in result.evaluations] == [2, 3]
     assert result.evaluations[-1].trial.duration_s == trained.final_walk_s

@@ -8,7 +8,7 @@ from typing import Any
 
 import gymnasium as gym
 
-from pmrl.baselines.success import trial_succeeds
+from pmrl.baselines.success import mean_speed, trial_succeeds
 
 
 @dataclasses.dataclass(frozen=True)
@@ -23,7 +23,9 @@ class Trial:
     ticks: int
     """1 ms plant steps of the whole trial (the option level's initial step included)."""
     distance_m: float
-    """Hip x at the end minus at the start [m]."""
+    """Hip x at the end minus at the reset (the option level's first section) [m]."""
+    mean_speed_m_s: float
+    """``distance_m`` over the simulated time since the reset's state [m/s]."""
     fell: bool
     success: bool
     """:func:`~pmrl.baselines.success.trial_succeeds`."""
@@ -39,10 +41,12 @@ class TrialRecorder(gym.Wrapper[Any, Any, Any, Any]):
         self.trials: list[Trial] = []
         self._return = 0.0
         self._ticks = 0
+        self._start_s = 0.0
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         observation, info = self.env.reset(**kwargs)
         self._return, self._ticks = 0.0, int(info["ticks"])
+        self._start_s = float(info["time_s"])
         return observation, info
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
@@ -50,18 +54,19 @@ class TrialRecorder(gym.Wrapper[Any, Any, Any, Any]):
         self._return += float(reward)
         self._ticks += int(info["ticks"])
         if terminated or truncated:
+            speed = mean_speed(info["distance_m"], info["time_s"] - self._start_s)
             self.trials.append(
                 Trial(
                     trial_return=self._return,
                     duration_s=info["time_s"],
                     ticks=self._ticks,
                     distance_m=info["distance_m"],
+                    mean_speed_m_s=speed,
                     fell=terminated,
                     success=trial_succeeds(
                         fell=terminated,
-                        reached_limit=truncated,
-                        distance_m=info["distance_m"],
-                        duration_s=info["time_s"],
+                        timed_out=truncated,
+                        mean_speed_m_s=speed,
                         min_speed_m_s=self.min_speed_m_s,
                     ),
                 )

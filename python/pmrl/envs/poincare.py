@@ -77,10 +77,10 @@ class PoincareWalkerEnv(gym.Env[NDArray[np.float64], NDArray[np.float64]]):
     ## Info
     ``duration_s`` (the option's simulated time), ``time_s`` (since the reset), ``ticks`` (1 ms
     plant steps), ``discount`` (γ^ticks), ``reward`` (the step's reward; at the reset the
-    initial step's), ``discounted_reward``, ``section`` (0: φ = π/2,
-    1: φ = 3π/2, None), ``steps`` (touchdowns since the reset), ``hip_position`` ((x, y), m),
-    ``distance_m`` (hip x minus its x at the start of the trial) and the reward terms above. The
-    reset's info describes the initial step the same way.
+    initial step's), ``discounted_reward``, ``section`` (0: φ = π/2, 1: φ = 3π/2, None),
+    ``steps`` (touchdowns since the reset), ``hip_position`` ((x, y), m), ``distance_m`` (hip x
+    minus its x at the first section, as ``pmrl.train`` measures a trial) and the reward terms
+    above. The reset's info describes the initial step the same way.
 
     ## Arguments
     ``gymnasium.make("pmrl/PoincareWalker-v0", preset="sim", render_mode=None,
@@ -130,8 +130,8 @@ class PoincareWalkerEnv(gym.Env[NDArray[np.float64], NDArray[np.float64]]):
     ) -> tuple[NDArray[np.float64], dict[str, Any]]:
         super().reset(seed=seed)
         walker_seed = _walker_seed(self.np_random, options)
-        self._start_x_m = float(self.walker.start_state(walker_seed)[0][0])
         first = self.walker.reset(walker_seed)
+        self._start_x_m = first.hip_position[0]
         if first.fell or first.timed_out:
             raise RuntimeError(
                 f"walker seed {walker_seed}: the trial ended in its initial step "
