@@ -321,7 +321,7 @@ def run_trial(
                     x_next=None if last.fell else last.x,
                     fell=last.fell,
                     timed_out=last.timed_out,
-                    torque_cost=_torque_cost(here, last),
+                    torque_cost=_torque_cost(learner, last),
                 )
             )
         learner_s += (middle - start) + (time.perf_counter() - end)
@@ -352,11 +352,12 @@ def run_trial(
     )
 
 
-def _torque_cost(here: SectionResult, last: SectionResult) -> float:
-    # STUDY ONLY: velocity_cost reward minus the distance term; replaced by the walker's term.
-    if last.fell:
+def _torque_cost(learner: PoincareLearner, result: SectionResult) -> float:
+    """The option's torque term, read only by ``learner.policy_gradient = "value_cost"``, which
+    needs a walker that reports it (``pmrl.Walker``'s ``reward_torque``)."""
+    if learner.config.policy_gradient != "value_cost" or result.fell:
         return 0.0
-    return last.reward - (last.hip_position[0] - here.hip_position[0])
+    return float(getattr(result, "reward_torque"))  # noqa: B009 (not in the SectionResult seam)
 
 
 def train(
