@@ -6,8 +6,8 @@ use ::rfwr::{
     Metric, Rfwr, RfwrBuilder, DEFAULT_A_MIN, DEFAULT_FORGETTING, DEFAULT_P0,
     DEFAULT_UPDATE_CUTOFF, MAX_DIM,
 };
-use numpy::ndarray::ArrayView2;
-use numpy::{PyArray1, PyArray2, ToPyArray};
+use numpy::ndarray::{ArrayView2, ArrayView3};
+use numpy::{PyArray1, PyArray2, PyArray3, ToPyArray};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyTuple};
 
@@ -302,6 +302,60 @@ impl PyRfwr {
     #[getter]
     fn update_cutoff(&self) -> f64 {
         self.model.params().update_cutoff()
+    }
+
+    // Per-field views and the prediction with its confidence (`::rfwr` fields.rs), for
+    // drawing and judging receptive fields.
+
+    /// The slopes of every field's local model, shape (n_rf, n_out, n_in): entry [k, o, i] is
+    /// ∂h_k,o/∂x_i of field k alone (not the model's Jacobian).
+    #[getter]
+    fn slopes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let shape = (self.model.n_rf(), self.model.n_out(), self.model.n_in());
+        ArrayView3::from_shape(shape, &self.model.slopes())
+            .map(|view| view.to_pyarray(py))
+            .map_err(|err| pyo3::exceptions::PyRuntimeError::new_err(err.to_string()))
+    }
+
+    /// The intercepts of every field's local model (its output at its own centre), shape
+    /// (n_rf, n_out).
+    #[getter]
+    fn intercepts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        matrix(
+            py,
+            &self.model.intercepts(),
+            self.model.n_rf(),
+            self.model.n_out(),
+        )
+    }
+
+    /// The effective number of samples of every field, shape (n_rf,): the forgetting-weighted
+    /// sum of its activations over its updates, read off P_k as [P_k⁻¹]_{n_in, n_in}
+    /// (Σ_j λ^(n−j) a_kj plus the decayed prior λⁿ/p0; 1/p0 for a field never updated).
+    #[getter]
+    fn sample_counts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let counts = self.model.sample_counts().map_err(rfwr_error)?;
+        Ok(PyArray1::from_slice(py, &counts))
+    }
+
+    /// (ĝ(x), s): the prediction at x (shape (n_in,)), shape (n_out,), identical to predict,
+    /// and its standard error per unit of output noise s = √(Σ w_k² x̃_kᵀ P_k x̃_k) / Σ w_k
+    /// (w_k the activations, x̃_k = [x − c_k; 1]): small where fields have seen many samples
+    /// near x, about √p0 where none has, inf without fields.
+    fn predict_with_confidence<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+        let (n_in, n_out) = (self.model.n_in(), self.model.n_out());
+        let x = Self::point(py, x, "x", n_in)?;
+        let mut value = [0.0; MAX_DIM];
+        let value = &mut value[..n_out];
+        let standard_error = self
+            .model
+            .predict_with_confidence(&x, value)
+            .map_err(rfwr_error)?;
+        Ok((PyArray1::from_slice(py, value), standard_error))
     }
 
     /// The model as bytes (magic, format version, parameters and fields); from_bytes reads them

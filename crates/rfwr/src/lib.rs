@@ -23,6 +23,7 @@
 
 mod error;
 mod fast_exp;
+mod fields;
 mod grid;
 mod metric;
 mod model;

@@ -13,9 +13,10 @@ import os
 import tempfile
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
-from matplotlib.figure import Figure
+if TYPE_CHECKING:  # matplotlib is imported by the drawing modules only (see pmrl.report)
+    from matplotlib.figure import Figure
 
 PNG_DPI = 150
 """Resolution of every report figure [dots per inch]."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +28,7 @@ def value_function(
     d_dot_range_m_per_s: tuple[float, float] | None = None,
     resolution: tuple[int, int] = (81, 81),
     title: str = "Value function V(d, ḋ)",
+    visited: Sequence[tuple[float, float, int]] | None = None,
 ) -> ReportFiles:
     """Plot V over a (d, ḋ) grid as a filled contour map, with the grid's CSV beside it.
 
@@ -34,6 +36,9 @@ def value_function(
     output. The ranges default to the learner's ``state_low``/``state_high`` (the paper's
     d ∈ [−0.2, 0.2] m, ḋ ∈ [−1, 1] m/s for a bare RFWR). ``resolution`` is the number of points
     along d and ḋ. The CSV has one row per grid point: ``d_m``, ``d_dot_m_per_s``, ``value``.
+    ``visited``: section states ``(d, ḋ, section)`` of a walk (section 0: φ = π/2, 1: 3π/2),
+    drawn on the map and written to ``<stem>_states.csv`` (``index``, ``d_m``,
+    ``d_dot_m_per_s``, ``section``).
     """
     config = model.config if isinstance(model, PoincareLearner) else _DEFAULT
     value_model = model.value_model if isinstance(model, PoincareLearner) else model
@@ -51,7 +56,6 @@ def value_function(
         raise ValueError(f"model predicts shape {values.shape}: expected a 2-input, 1-output V")
     grid_values = values[:, 0].reshape(grid_d.shape)
 
-    out_png = Path(out_png)
     figure = Figure(figsize=(6.0, 4.5), layout="constrained")
     axes = figure.add_subplot()
     levels = _levels(grid_values)
@@ -66,6 +70,14 @@ def value_function(
         linestyles="solid",
     )
     figure.colorbar(filled, ax=axes, label="V (discounted return)")
+    out_png = Path(out_png)
+    if visited is not None:
+        _draw_visited(axes, visited)
+        write_csv(
+            out_png.with_name(f"{out_png.stem}_states.csv"),
+            ["index", "d_m", "d_dot_m_per_s", "section"],
+            ([i, float(d), float(dd), int(sec)] for i, (d, dd, sec) in enumerate(visited)),
+        )
     axes.set_xlabel("d: stance foot to hip [m]")
     axes.set_ylabel("ḋ: rate of d [m/s]")
     axes.set_title(title)
@@ -75,6 +87,16 @@ def value_function(
         zip(points[:, 0].tolist(), points[:, 1].tolist(), values[:, 0].tolist(), strict=True),
     )
     return ReportFiles(save_png(figure, out_png), csv_path)
+
+
+def _draw_visited(axes: Any, visited: Sequence[tuple[float, float, int]]) -> None:
+    for section, marker, name in ((0, "o", "π/2"), (1, "s", "3π/2")):
+        states = np.array([(d, dd) for d, dd, sec in visited if sec == section]).reshape(-1, 2)
+        axes.plot(
+            states[:, 0], states[:, 1], marker, ms=3.5, mfc="white", mec="k", mew=0.6,
+            ls="", label=f"final walk at φ = {name}",
+        )
+    axes.legend(fontsize=8, loc="lower right", framealpha=0.8)
 
 
 def _levels(values: Any) -> Any:

@@ -13,6 +13,10 @@ use crate::sensors::{SensorReading, JOINT_COUNT};
 /// non-finite states.
 pub const MAX_TORQUE_N_M: f64 = 1.0e3;
 
+/// Largest accepted hip impulse magnitude, N·s: it changes the 3.6 kg robot's speed by about
+/// 2.8 m/s, several times its walking speed.
+pub const MAX_HIP_IMPULSE_N_S: f64 = 10.0;
+
 /// Knee flexion of the default standing posture, rad; the hips flex by half of it so that each
 /// foot is straight under the hip.
 pub const STANDING_KNEE_RAD: f64 = 0.2;
@@ -214,6 +218,41 @@ impl BipedPlant {
         self.qd = qd;
         self.steps += 1;
         Ok(())
+    }
+
+    /// One [`step`](Self::step) under `torques` with a horizontal impulse `impulse_n_s` (N·s,
+    /// positive forward) on the hip: a push, spread over the step as the force
+    /// `impulse_n_s / Δt` on the trunk at the hip (the boom holds the trunk upright, so it
+    /// exerts no moment). Contacts act during the same step, as they would against a real push.
+    /// The trunk's other forces (the boom's added vertical mass) are restored afterwards, so
+    /// the next plain `step` is as if no push had been made. In hanging mode the boom pins the
+    /// hip and the push does nothing.
+    ///
+    /// # Errors
+    /// As [`step`](Self::step); [`Error::InvalidParameter`] for a non-finite impulse or one
+    /// above [`MAX_HIP_IMPULSE_N_S`] in magnitude (nothing moves).
+    pub fn step_with_hip_impulse(
+        &mut self,
+        torques: &[f64; JOINT_COUNT],
+        impulse_n_s: f64,
+    ) -> Result<()> {
+        if !impulse_n_s.is_finite() || impulse_n_s.abs() > MAX_HIP_IMPULSE_N_S {
+            return Err(Error::invalid(
+                "impulse_n_s",
+                impulse_n_s,
+                "a finite hip impulse of at most 10 N·s in magnitude",
+            ));
+        }
+        let trunk = self.model.trunk;
+        let standing_force = self.model.world.bodies[trunk].user_force();
+        let push = standing_force
+            + rapier2d_f64::prelude::Vector::new(impulse_n_s / self.params.timestep_s, 0.0);
+        self.model.world.bodies[trunk].reset_forces(false);
+        self.model.world.bodies[trunk].add_force(push, true);
+        let stepped = self.step(torques);
+        self.model.world.bodies[trunk].reset_forces(false);
+        self.model.world.bodies[trunk].add_force(standing_force, false);
+        stepped
     }
 
     /// Joint torques become equal and opposite body torques on the two links of each joint;

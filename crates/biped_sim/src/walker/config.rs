@@ -6,6 +6,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
+use super::push::HipPushes;
 use crate::plant::BipedParams;
 use crate::state_machine::StateMachineParams;
 use crate::{Error, Result};
@@ -142,6 +143,8 @@ pub struct WalkerConfig {
     pub initial_angle_noise_rad: f64,
     /// Half-width of the uniform noise on the initial hip velocity, m/s.
     pub initial_velocity_noise_m_s: f64,
+    /// Horizontal impulses on the hip during the trial (none by default).
+    pub pushes: HipPushes,
 }
 
 impl Default for WalkerConfig {
@@ -223,6 +226,7 @@ impl WalkerConfig {
             initial_hip_velocity_m_s: 0.35,
             initial_angle_noise_rad: 0.0,
             initial_velocity_noise_m_s: 0.0,
+            pushes: HipPushes::default(),
         }
     }
 
@@ -262,7 +266,8 @@ impl WalkerConfig {
         }
     }
 
-    /// Every setting, walker keys first, then `plant.*` and `state_machine.*`.
+    /// Every setting, walker keys first (the push slots `push<i>_*` last among them), then
+    /// `plant.*` and `state_machine.*`.
     pub fn entries(&self) -> Vec<ConfigEntry> {
         let mut entries: Vec<ConfigEntry> = WALKER_KEYS
             .iter()
@@ -275,6 +280,14 @@ impl WalkerConfig {
                 })
             })
             .collect();
+        entries.extend(
+            HipPushes::keys().map(|(key, unit, doc, slot, field)| ConfigEntry {
+                key,
+                value: ConfigValue::Number(self.pushes.get(slot, field)),
+                unit,
+                doc,
+            }),
+        );
         entries.extend(self.plant.entries().into_iter().map(|e| ConfigEntry {
             key: format!("{PLANT_PREFIX}{}", e.key),
             value: ConfigValue::Number(e.value),
@@ -350,6 +363,10 @@ impl WalkerConfig {
         }
         if let Some(machine_key) = key.strip_prefix(STATE_MACHINE_PREFIX) {
             return self.state_machine.set(machine_key, number(key, &value)?);
+        }
+        if let Some((slot, field)) = HipPushes::parse_key(key) {
+            self.pushes.set(slot, field, number(key, &value)?);
+            return Ok(());
         }
         match key {
             "pattern" => self.pattern = parse_pattern(&text(key, &value)?)?,
@@ -432,6 +449,7 @@ impl WalkerConfig {
     pub fn validate(&self) -> Result<()> {
         self.plant.validate()?;
         self.state_machine.validate()?;
+        self.pushes.validate()?;
         for entry in self.entries() {
             if let ConfigValue::Number(value) = entry.value {
                 if !value.is_finite() {

@@ -7,9 +7,11 @@
 //! - [`SectionResult`]: the state at the section and the option's discounted reward (eq. 15).
 //! - [`initial_step`]: the manually designed start of the gait (§III).
 //! - [`RewardFunction`]: eq. 12 or the survival reward of §IV.
+//! - [`HipPushes`]: horizontal impulses on the hip at given times (robustness tests).
 
 mod config;
 pub mod initial_step;
+mod push;
 mod result;
 mod reward;
 mod simulated;
@@ -19,6 +21,7 @@ pub use config::{
     action_name, pattern_name, reward_name, ActionKind, ConfigEntry, ConfigValue, PatternSource,
     RewardKind, WalkerConfig,
 };
+pub use push::{HipPush, HipPushes, MAX_PUSHES};
 pub use result::SectionResult;
 pub use reward::{OptionReturn, RewardFunction};
 pub use simulated::Walker;

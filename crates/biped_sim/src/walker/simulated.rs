@@ -2,6 +2,7 @@
 
 use super::config::{ActionKind, PatternSource, WalkerConfig};
 use super::initial_step::{pattern_start_state, standing_start_state, InitialNoise};
+use super::push::PushSchedule;
 use super::result::SectionResult;
 use super::reward::{OptionReturn, RewardFunction};
 use super::trace::Trace;
@@ -49,6 +50,8 @@ pub struct Walker {
     controller: WalkingController,
     reward: RewardFunction,
     limits: Limits,
+    /// The configured pushes by tick.
+    pushes: PushSchedule,
     /// Torques computed at the last tick, applied by the next plant step.
     pending_torques: [f64; 4],
     /// Ticks since reset.
@@ -88,6 +91,7 @@ impl Walker {
                 time_ticks: (config.time_limit_s / dt).round() as u64,
                 steps: config.step_limit,
             },
+            pushes: config.pushes.schedule(dt),
             config,
             plant,
             controller,
@@ -300,11 +304,15 @@ impl Walker {
         }
     }
 
-    /// One 1 ms physics step under `torques` (N·m): steps the plant, counts the tick, and
+    /// One 1 ms physics step under `torques` (N·m), pushed if a push is due at this tick: steps
+    /// the plant, counts the tick, and
     /// returns the new sensor reading, the step's reward (eq. 12 or zero, plus the fall penalty
     /// when the hip dropped below the fall height) and whether the robot fell.
     fn step_plant(&mut self, torques: &[f64; 4]) -> Result<(SensorReading, f64, bool)> {
-        self.plant.step(torques)?;
+        match self.pushes.impulse_at(self.ticks) {
+            Some(impulse) => self.plant.step_with_hip_impulse(torques, impulse)?,
+            None => self.plant.step(torques)?,
+        }
         self.ticks += 1;
         let reading = self.plant.sense();
         let fell = self.plant.hip_height_m() < self.config.fall_height_m;

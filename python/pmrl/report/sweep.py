@@ -1,0 +1,184 @@
+"""The standard robustness sweep of a trained policy against u ≡ 0 (``pmrl robustness``).
+
+Four sweeps, each point the fraction of walks that succeed (the trainer's success test):
+
+- ground friction from 0.8 down to 0.1 (the paper's metal surface is 0.3, Fig. 10);
+- a horizontal push on the hip, backward and forward, at a fixed phase: the first section
+  φ = π/2 at or after :data:`PUSH_AFTER_S` of the policy's own unpushed walk;
+- start noise: joint angles ±a and hip velocity ±3a m/s per rad (0.01 rad with 0.03 m/s is the
+  perturbation of issue 14's robust-walk test), ``episodes`` walks per level;
+- total mass ±20 % (every link's mass and moment of inertia scaled).
+
+Friction, push and mass points start as the run did: with a deterministic start every episode
+would be the same walk, so such a point is walked once (its fraction is 0 or 1). Start noise
+points walk ``episodes`` seeds (:meth:`pmrl.run.Run.episode_seed`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pmrl.report._files import save_png, write_csv
+from pmrl.run import Conditions, Policy, Run, load_run
+
+FRICTIONS = (0.8, 0.6, 0.5, 0.4, 0.3, 0.25, 0.2, 0.15, 0.1)
+"""Ground friction coefficients of the friction sweep."""
+PUSHES_N_S = (-0.6, -0.4, -0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.6)
+"""Push impulses [N·s], positive forward (0.3 N·s changes the robot's speed by ~0.08 m/s)."""
+PUSH_AFTER_S = 1.5
+"""The push acts at the first section φ = π/2 at or after this time [s] (before u ≡ 0 falls)."""
+NOISE_ANGLES_RAD = (0.0, 0.005, 0.01, 0.02, 0.03, 0.05)
+"""Start-noise half-widths on the joint angles [rad] of the noise sweep."""
+NOISE_VELOCITY_PER_ANGLE = 3.0
+"""Hip-velocity noise half-width per joint-angle half-width [(m/s)/rad]."""
+MASS_SCALES = (0.8, 0.9, 1.0, 1.1, 1.2)
+"""Factors on the total mass."""
+POLICIES: tuple[Policy, ...] = ("greedy", "nominal")
+
+ROBUSTNESS_COLUMNS = [
+    "sweep",
+    "value",
+    "unit",
+    "policy",
+    "episodes",
+    "successes",
+    "fraction",
+    "mean_walked_s",
+    "mean_distance_m",
+]
+"""Columns of ``robustness.csv``: one row per sweep point and policy (``greedy``: the trained
+policy, ``nominal``: u ≡ 0)."""
+
+_UNITS = {"friction": "1", "push": "N*s", "start_noise": "rad", "mass_scale": "1"}
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepPoint:
+    """One point of a sweep for one policy, a row of ``robustness.csv``."""
+
+    sweep: str
+    value: float
+    unit: str
+    policy: str
+    episodes: int
+    successes: int
+    fraction: float
+    mean_walked_s: float
+    mean_distance_m: float
+
+    def row(self) -> list[Any]:
+        return [getattr(self, f.name) for f in dataclasses.fields(self)]
+
+
+def push_time(run: Run, policy: Policy) -> float:
+    """The time of the first section φ = π/2 at or after :data:`PUSH_AFTER_S` in ``policy``'s
+    unpushed walk (its last section if it ends sooner) [s]."""
+    walk = run.walk(policy=policy, trace=False)
+    at_section = [s.time_s for s in walk.sections if s.section == 0]
+    later = [t for t in at_section if t >= PUSH_AFTER_S]
+    if later:
+        return later[0]
+    return at_section[-1] if at_section else walk.sections[0].time_s
+
+
+def robustness(
+    run: Run | str | os.PathLike[str],
+    out_dir: str | os.PathLike[str] | None = None,
+    *,
+    episodes: int = 10,
+    progress: Callable[[str], None] | None = None,
+) -> list[SweepPoint]:
+    """Runs the four sweeps for the trained policy and u ≡ 0; with ``out_dir`` writes
+    ``robustness.csv`` (:data:`ROBUSTNESS_COLUMNS`) and ``robustness.png`` there."""
+    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
+        raise ValueError(f"episodes = {episodes!r}: expected an integer >= 1")
+    run = run if isinstance(run, Run) else load_run(run)
+    points: list[SweepPoint] = []
+    for policy in POLICIES:
+        pushed_at = push_time(run, policy)
+        sweeps: list[tuple[str, Sequence[float], Callable[[float], Conditions], int]] = [
+            ("friction", FRICTIONS, lambda v: Conditions(friction=v), 1),
+            ("push", PUSHES_N_S, lambda v, t=pushed_at: Conditions(pushes=((v, t),)), 1),
+            (
+                "start_noise",
+                NOISE_ANGLES_RAD,
+                lambda v: Conditions(start_noise=(v, NOISE_VELOCITY_PER_ANGLE * v)),
+                episodes,
+            ),
+            ("mass_scale", MASS_SCALES, lambda v: Conditions(mass_scale=v), 1),
+        ]
+        for sweep, values, make, walks in sweeps:
+            for value in values:
+                conditions = make(value)
+                n = 1 if sweep == "start_noise" and value == 0.0 else walks
+                results = [
+                    run.walk(conditions, seed=run.episode_seed(e), policy=policy, trace=False)
+                    for e in range(n)
+                ]
+                successes = sum(w.outcome.success for w in results)
+                points.append(
+                    SweepPoint(
+                        sweep=sweep,
+                        value=float(value),
+                        unit=_UNITS[sweep],
+                        policy=policy,
+                        episodes=n,
+                        successes=successes,
+                        fraction=successes / n,
+                        mean_walked_s=float(np.mean([w.outcome.duration_s for w in results])),
+                        mean_distance_m=float(np.mean([w.distance_m for w in results])),
+                    )
+                )
+            if progress is not None:
+                progress(f"{policy}: {sweep} done")
+    if out_dir is not None:
+        out = Path(out_dir)
+        write_csv(out / "robustness.csv", ROBUSTNESS_COLUMNS, (p.row() for p in points))
+        robustness_figure(points, out / "robustness.png", run=run)
+    return points
+
+
+def robustness_figure(points: Sequence[SweepPoint], out_png: Path, *, run: Run) -> Path:
+    """The four sweeps side by side, trained policy against u ≡ 0."""
+    from matplotlib.figure import Figure
+
+    walker = run.config.walker
+    figure = Figure(figsize=(14.0, 3.8), layout="constrained")
+    panels = figure.subplots(1, 4, sharey=True)
+    labels = {
+        "friction": ("ground friction μ", float(walker["plant.ground_friction"])),
+        "push": ("push on the hip [N·s] (+ forward)", 0.0),
+        "start_noise": ("start noise [rad] (hip velocity ×3 m/s per rad)", None),
+        "mass_scale": ("total mass × S", 1.0),
+    }
+    styles = {"greedy": ("C0", "o", "trained policy"), "nominal": ("0.5", "s", "u ≡ 0")}
+    for axes, (sweep, (xlabel, trained_at)) in zip(panels, labels.items(), strict=True):
+        for policy, (colour, marker, name) in styles.items():
+            chosen = [p for p in points if p.sweep == sweep and p.policy == policy]
+            axes.plot(
+                [p.value for p in chosen],
+                [p.fraction for p in chosen],
+                marker=marker,
+                color=colour,
+                label=name,
+                lw=1.4,
+                ms=5,
+            )
+        if sweep == "friction":
+            axes.axvline(0.3, color="C2", lw=1.0, ls="--", label="metal surface (0.3)")
+            axes.invert_xaxis()
+        if trained_at is not None:
+            axes.axvline(trained_at, color="0.8", lw=3.0, zorder=0, label="training condition")
+        axes.set_xlabel(xlabel)
+        axes.set_ylim(-0.05, 1.05)
+        axes.grid(True, color="0.92")
+        axes.legend(fontsize=8, frameon=False, loc="best")
+    panels[0].set_ylabel("fraction of walks that succeed")
+    figure.suptitle(f"Robustness of the final policy ({run.run_dir.name})", fontsize=11)
+    return save_png(figure, out_png)
