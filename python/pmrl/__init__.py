@@ -28,11 +28,13 @@ from pmrl.config import PRESETS, Config, TrialConfig, load_config
 from pmrl.learner import LearnStep, PoincareLearner, SectionTransition
 from pmrl.learner_config import LearnerConfig
 from pmrl.reproduce import SeedSummary, reproduce
+from pmrl.run import Conditions, Run, Walk, load_run
 from pmrl.schedules import LinearDecaySigma
 from pmrl.trainer import TrainingInterrupted, TrainResult, TrialRecord, train
 
 __all__ = [
     "BipedSim",
+    "Conditions",
     "Config",
     "ConfigError",
     "detect_via_points",
@@ -40,6 +42,7 @@ __all__ = [
     "LearnStep",
     "LinearDecaySigma",
     "load_config",
+    "load_run",
     "MinJerk",
     "NominalPattern",
     "PoincareLearner",
@@ -47,6 +50,7 @@ __all__ = [
     "record_state_machine_gait",
     "reproduce",
     "RFWR",
+    "Run",
     "SectionResult",
     "SectionTransition",
     "SeedSummary",
@@ -56,6 +60,7 @@ __all__ = [
     "TrainResult",
     "TrialConfig",
     "TrialRecord",
+    "Walk",
     "Walker",
     "WalkerTrace",
     "WalkingController",

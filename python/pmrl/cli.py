@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from pmrl._fields import field_help
+from pmrl.cli_report import REPORT_COMMANDS, add_report_parsers
 from pmrl.config import PRESETS, Config, TrialConfig, load_config
 from pmrl.hardware.cli_robot_train import add_robot_train_parser
 from pmrl.hardware.cli_sim_robot import add_sim_robot_parser, run_sim_robot_command
@@ -56,6 +57,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_sim_robot_parser(commands)
     add_robot_train_parser(commands)
+    add_report_parsers(commands)
     return parser
 
 
@@ -71,7 +73,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     if args.command == "train":
         return _train(args)
-    if args.command == "robot-train":
+    if args.command == "robot-train" or args.command in REPORT_COMMANDS:
         return int(args.run(args))
     if args.command == "sim-robot":
         run_sim_robot_command(args)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -22,8 +23,10 @@ from pmrl.trainer import reset_seed
 
 DEFAULT_FPS = 20
 """Frames per second of simulated (and played) time: 50 ms per frame."""
-VIEW_WIDTH_M = 1.4
+VIEW_WIDTH_M = 1.1
 """Width of the ground shown around the hip [m]."""
+PALETTE_COLOURS = 32
+"""Colours of the GIF's palette (line art needs few; fewer keep the file small)."""
 SPEED_WINDOW_S = 0.9
 """The speed shown is the hip's mean over the last this many seconds (one gait cycle) [m/s]."""
 
@@ -41,7 +44,7 @@ def animate(
     out_gif: str | os.PathLike[str],
     *,
     fps: int = DEFAULT_FPS,
-    dpi: int = 64,
+    dpi: int = 80,
 ) -> Path:
     """Writes a GIF of ``walks`` (each with its label), one panel per walk side by side.
 
@@ -56,7 +59,7 @@ def animate(
     if fps < 1 or 100 % fps:
         raise ValueError(f"fps = {fps!r}: expected a divisor of 100 (GIF delays are 10 ms units)")
     times = frame_times([w for w, _ in walks], fps)
-    figure = Figure(figsize=(4.6 * len(walks), 2.9), dpi=dpi, layout="constrained")
+    figure = Figure(figsize=(4.2 * len(walks), 2.7), dpi=dpi, layout="constrained")
     FigureCanvasAgg(figure)
     panels = np.atleast_1d(figure.subplots(1, len(walks), squeeze=False)[0])
     prepared = []
@@ -65,7 +68,8 @@ def animate(
         points = stick_points(walk.q, lengths)
         rows = np.minimum(np.searchsorted(walk.time_s, times - 1e-9), len(walk.time_s) - 1)
         prepared.append((walk, label, axes, lengths, points, rows))
-    images = []
+    images: list[Any] = []
+    palette = None
     for frame, t in enumerate(times):
         for walk, label, axes, lengths, points, rows in prepared:
             axes.clear()
@@ -99,7 +103,12 @@ def animate(
             axes.tick_params(labelsize=7)
         figure.canvas.draw()
         rgba = np.asarray(figure.canvas.buffer_rgba())
-        images.append(Image.fromarray(rgba[:, :, :3]).quantize(colors=32, dither=Image.Dither.NONE))
+        rgb = Image.fromarray(rgba[:, :, :3])
+        # One palette for every frame (that of the first), so that Pillow stores each frame as
+        # its difference from the one before.
+        if palette is None:
+            palette = rgb.quantize(colors=PALETTE_COLOURS, dither=Image.Dither.NONE)
+        images.append(rgb.quantize(palette=palette, dither=Image.Dither.NONE))
     path = Path(out_gif)
     with atomic_open(path, "wb") as file:
         images[0].save(

@@ -63,6 +63,15 @@ def _shifted(walk: Walk) -> dict[str, tuple[NDArray[np.float64], NDArray[np.floa
     }
 
 
+def _joint_offset(action: tuple[float, ...] | None, joint: str) -> float | None:
+    """The action's offset of ``joint``: u = (hip, knee), or (knee,) for a knee-only action."""
+    if action is None:
+        return None
+    if len(action) == 1:
+        return action[0] if joint == "knee" else None
+    return action[0] if joint == "hip" else action[1]
+
+
 def pattern_figure(
     pattern: NominalPattern,
     out_png: str | os.PathLike[str],
@@ -102,6 +111,15 @@ def pattern_figure(
             ):
                 axes.plot(piece_phase, piece_angle, color="C3", lw=1.8)
             axes.plot([], [], color="C3", lw=1.8, label="shifted by the learned action")
+            offset = _joint_offset(action, joint)
+            if selected and offset is not None:
+                moved_phase, moved_angle = (
+                    np.asarray(v) for v in pattern.modulated_via_points(joint, offset)
+                )
+                axes.plot(
+                    moved_phase[selected], moved_angle[selected], "D", ms=5, mfc="white",
+                    mec="C3", label="modulated via-points + u",
+                )
             rows += [["shifted", joint, p, a] for p, a in zip(leg_phase.tolist(), angle.tolist(), strict=True)]
         axes.set_title(f"{joint}", fontsize=10)
         axes.set_xlabel("phase of the leg [rad] (0: its touchdown)")

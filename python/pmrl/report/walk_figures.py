@@ -23,7 +23,7 @@ from pmrl.report.stick import (
 )
 from pmrl.run import Walk
 
-STICK_INTERVAL_S = 0.15
+STICK_INTERVAL_S = 0.25
 """Time between two drawn postures of Fig. 4 [s]."""
 STICK_SPAN_S = 6.0
 """Length of each strip of Fig. 4 from the first section [s] (the u ≡ 0 walk falls sooner)."""
@@ -104,7 +104,7 @@ def stick_figures(
         for i, row in enumerate(rows):
             draw_biped(
                 axes, points, i, stance=int(walk.stance[row]), lengths=lengths, linewidth=1.1,
-                boom=False,
+                boom=i in (0, len(rows) - 1),
             )
         end = walk.sections[-1]
         verdict = (
@@ -123,11 +123,12 @@ def stick_figures(
             Line2D([], [], color=LEFT_COLOUR, label="left leg"),
             Line2D([], [], color=RIGHT_COLOUR, label="right leg"),
             Line2D([], [], marker="o", ls="", color="0.3", label="filled foot: stance"),
+            Line2D([], [], color="0.6", label="boom (holds the trunk upright)"),
         ],
         loc="upper right",
         fontsize=8,
         frameon=False,
-        ncols=3,
+        ncols=4,
     )
     figure.suptitle(title)
     out_png = Path(out_png)
@@ -151,7 +152,15 @@ def phase_portrait(
 
     figure = Figure(figsize=(13.0, 4.3), layout="constrained")
     portrait, loci, speed_axes = figure.subplots(1, 3, width_ratios=[1.0, 1.0, 1.3])
-    portrait.plot(d, d_dot, color="0.7", lw=0.6, label="trajectory (every 1 ms)")
+    # One line per stance: d jumps to the new stance foot at every touchdown.
+    switches = np.flatnonzero(np.diff(walk.stance)) + 1
+    portrait.plot(
+        np.insert(d, switches, np.nan),
+        np.insert(d_dot, switches, np.nan),
+        color="0.7",
+        lw=0.6,
+        label="trajectory (every 1 ms, one line per stance)",
+    )
     for index, colour, name in ((0, "C0", "φ = π/2"), (1, "C1", "φ = 3π/2")):
         states = np.array([s.x for s in sections if s.section == index]).reshape(-1, 2)
         portrait.plot(states[:, 0], states[:, 1], "o", ms=3.5, color=colour, label=f"section {name}")
