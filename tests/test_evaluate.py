@@ -41,7 +41,9 @@ def test_evaluate_with_the_training_conditions_is_the_final_evaluation_bit_for_b
     assert episode.walked_s == direct.duration_s
 
 
-def test_evaluate_writes_csv_and_json_with_the_documented_columns(run_dir: Path, tmp_path: Path) -> None:
+def test_evaluate_writes_csv_and_json_with_the_documented_columns(
+    run_dir: Path, tmp_path: Path
+) -> None:
     conditions = Conditions(friction=0.3, start_noise=(0.01, 0.03), pushes=((0.2, 1.0),))
     episodes = evaluate(run_dir, conditions, episodes=3, out_dir=tmp_path)
     with open(tmp_path / "evaluate.csv", newline="") as file:
@@ -64,9 +66,23 @@ def test_evaluate_rejects_bad_episode_counts(run_dir: Path) -> None:
 
 def test_cli_evaluate_prints_the_table(run_dir: Path, tmp_path: Path, capsys) -> None:
     code = main(
-        ["evaluate", str(run_dir), "--friction", "0.5", "--push", "0.1@1", "--push=-0.1@2",
-         "--start-noise", "0.005,0.01", "--mass-scale", "1.1", "--episodes", "2",
-         "--out", str(tmp_path)]
+        [
+            "evaluate",
+            str(run_dir),
+            "--friction",
+            "0.5",
+            "--push",
+            "0.1@1",
+            "--push=-0.1@2",
+            "--start-noise",
+            "0.005,0.01",
+            "--mass-scale",
+            "1.1",
+            "--episodes",
+            "2",
+            "--out",
+            str(tmp_path),
+        ]
     )
     assert code == 0
     out = capsys.readouterr().out
@@ -84,12 +100,16 @@ def test_cli_evaluate_prints_the_table(run_dir: Path, tmp_path: Path, capsys) ->
         (["--friction", "-1"], "friction = -1.0"),
     ],
 )
-def test_cli_evaluate_bad_options_exit_with_a_message(run_dir: Path, args: list[str], message: str) -> None:
+def test_cli_evaluate_bad_options_exit_with_a_message(
+    run_dir: Path, args: list[str], message: str
+) -> None:
     with pytest.raises(SystemExit, match=message):
         main(["evaluate", str(run_dir), *args])
 
 
-def test_robustness_sweeps_both_policies_into_a_csv_and_a_figure(run_dir: Path, tmp_path: Path) -> None:
+def test_robustness_sweeps_both_policies_into_a_csv_and_a_figure(
+    run_dir: Path, tmp_path: Path
+) -> None:
     points = robustness(run_dir, tmp_path, episodes=2)
     with open(tmp_path / "robustness.csv", newline="") as file:
         rows = list(csv.DictReader(file))

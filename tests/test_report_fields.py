@@ -53,7 +53,10 @@ class CountingReference(ReferenceRFWR):
     def standard_error(self, x):
         a = self.activations(x)
         leverage = np.array(
-            [np.append(x - c, 1.0) @ P @ np.append(x - c, 1.0) for c, P in zip(self.c, self.P, strict=True)]
+            [
+                np.append(x - c, 1.0) @ P @ np.append(x - c, 1.0)
+                for c, P in zip(self.c, self.P, strict=True)
+            ]
         )
         return math.sqrt(np.sum(a * a * leverage)) / a.sum()
 
@@ -71,13 +74,17 @@ def trained(n_in: int, n_out: int, samples: int, forgetting: float, seed: int = 
     return model, reference, rng
 
 
-@pytest.mark.parametrize(("n_in", "n_out", "forgetting"), [(2, 1, 0.999), (4, 2, 0.99), (3, 3, 1.0)])
+@pytest.mark.parametrize(
+    ("n_in", "n_out", "forgetting"), [(2, 1, 0.999), (4, 2, 0.99), (3, 3, 1.0)]
+)
 def test_field_views_match_the_reference(n_in: int, n_out: int, forgetting: float) -> None:
     model, reference, _ = trained(n_in, n_out, 400, forgetting)
     assert model.n_rf == len(reference.c) > 3
     slopes = model.slopes
     assert slopes.shape == (model.n_rf, n_out, n_in)
-    np.testing.assert_allclose(slopes, np.array([W[:-1].T for W in reference.W]), rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(
+        slopes, np.array([W[:-1].T for W in reference.W]), rtol=1e-7, atol=1e-9
+    )
     np.testing.assert_allclose(
         model.intercepts, np.array([W[-1] for W in reference.W]), rtol=1e-7, atol=1e-9
     )
@@ -107,7 +114,9 @@ def test_prediction_with_confidence_matches_the_reference_and_predict() -> None:
         np.testing.assert_array_equal(value, model.predict(x))
         np.testing.assert_allclose(standard_error, reference.standard_error(x), rtol=1e-6)
     near, _ = model.predict_with_confidence([0.0, 0.0])
-    assert model.predict_with_confidence([0.0, 0.0])[1] < model.predict_with_confidence([3.0, 3.0])[1]
+    assert (
+        model.predict_with_confidence([0.0, 0.0])[1] < model.predict_with_confidence([3.0, 3.0])[1]
+    )
     assert near.shape == (1,)
 
 

@@ -60,7 +60,10 @@ def test_report_writes_every_figure_with_its_documented_csv(run_dir: Path, tmp_p
         assert len(rows(table)) > 0
     assert header(tmp_path / "fig7_phase_portrait_sections.csv") == SECTION_COLUMNS
     assert header(tmp_path / "fig6_value_function_states.csv") == [
-        "index", "d_m", "d_dot_m_per_s", "section"
+        "index",
+        "d_m",
+        "d_dot_m_per_s",
+        "section",
     ]
     series = {r["series"] for r in rows(files["fig3_pattern"].csv)}
     assert series == {"nominal", "via_point", "modulated", "shifted"}
@@ -75,7 +78,9 @@ def test_report_cli_defaults_to_the_run_directory(run_dir: Path, capsys) -> None
 def test_robot_runs_get_fig8_11_12(tmp_path: Path) -> None:
     robot = tiny_run(tmp_path, trials=2, preset="robot")
     files = report(robot)
-    assert {"fig8_state_machine_pattern", "fig11_learning_curve", "fig12_value_function"} <= set(files)
+    assert {"fig8_state_machine_pattern", "fig11_learning_curve", "fig12_value_function"} <= set(
+        files
+    )
     assert header(files["receptive_fields"].csv) == fields_columns(1)
     assert header(files["fig8_state_machine_pattern"].csv) == PATTERN_COLUMNS
 
@@ -93,14 +98,17 @@ def test_stick_figure_geometry_is_the_forward_kinematics_of_the_trace(
     thigh, shin = config["plant.thigh_length_m"], config["plant.shin_length_m"]
     shin_right = shin + config["plant.boom_right_shin_extra_length_m"]
     radius = config["plant.foot_radius_m"]
-    sim = pmrl.BipedSim({k[len("plant."):]: v for k, v in config.items() if k.startswith("plant.")})
+    sim = pmrl.BipedSim(
+        {k[len("plant.") :]: v for k, v in config.items() if k.startswith("plant.")}
+    )
     for row in learned:
         tick = int(np.argmin(np.abs(walk.time_s - float(row["time_s"]))))
         assert walk.time_s[tick] == float(row["time_s"])
         q = walk.q[tick]
         hip = q[:2]
         for side, hip_angle, knee_angle, length in (
-            ("left", q[2], q[3], shin), ("right", q[4], q[5], shin_right)
+            ("left", q[2], q[3], shin),
+            ("right", q[4], q[5], shin_right),
         ):
             knee = hip + thigh * np.array([np.sin(hip_angle), -np.cos(hip_angle)])
             foot = knee + length * np.array(
@@ -124,7 +132,9 @@ def test_section_state_of_the_trace_is_the_plants(run_dir: Path) -> None:
     lengths = LinkLengths.from_walker_config(walk.walker_config)
     d, d_dot = stance_state(walk.q, walk.qd, walk.stance, lengths)
     config = run.config.walker
-    sim = pmrl.BipedSim({k[len("plant."):]: v for k, v in config.items() if k.startswith("plant.")})
+    sim = pmrl.BipedSim(
+        {k[len("plant.") :]: v for k, v in config.items() if k.startswith("plant.")}
+    )
     for tick in range(0, len(walk.time_s), 97):
         sim.set_state(walk.q[tick], walk.qd[tick])
         expected = sim.stance_state("left" if walk.stance[tick] == 0 else "right")

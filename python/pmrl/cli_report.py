@@ -18,20 +18,40 @@ def add_report_parsers(commands: argparse._SubParsersAction) -> None:
         "evaluate", help="greedy walks of a trained run under changed conditions"
     )
     evaluate.add_argument("run_dir", metavar="RUN", help="a run directory of pmrl train")
-    evaluate.add_argument("--episodes", type=int, default=1, help="walks (episode 0: the final evaluation's start)")
-    evaluate.add_argument("--friction", type=float, metavar="MU", help="ground friction (0.3: the paper's metal surface)")
     evaluate.add_argument(
-        "--start-noise", metavar="RAD,M_S",
+        "--episodes", type=int, default=1, help="walks (episode 0: the final evaluation's start)"
+    )
+    evaluate.add_argument(
+        "--friction",
+        type=float,
+        metavar="MU",
+        help="ground friction (0.3: the paper's metal surface)",
+    )
+    evaluate.add_argument(
+        "--start-noise",
+        metavar="RAD,M_S",
         help="half-widths of the start noise on the joint angles [rad] and the hip velocity [m/s]",
     )
     evaluate.add_argument(
-        "--push", action="append", default=[], metavar="N_S@T",
-        help="a horizontal impulse on the hip [N·s, + forward] at time T [s], repeatable (up to 4); "
-        "write a backward push as --push=-0.3@5",
+        "--push",
+        action="append",
+        default=[],
+        metavar="N_S@T",
+        help="a horizontal impulse on the hip [N·s, + forward] at time T [s], repeatable "
+        "(up to 4); write a backward push as --push=-0.3@5",
     )
-    evaluate.add_argument("--mass-scale", type=float, metavar="S", help="total mass × S (links' masses and inertias)")
-    evaluate.add_argument("--policy", choices=("greedy", "nominal"), default="greedy", help="the learned policy or u ≡ 0")
-    evaluate.add_argument("--out", metavar="DIR", help="where evaluate.csv/.json go (default: RUN/evaluate)")
+    evaluate.add_argument(
+        "--mass-scale", type=float, metavar="S", help="total mass × S (links' masses and inertias)"
+    )
+    evaluate.add_argument(
+        "--policy",
+        choices=("greedy", "nominal"),
+        default="greedy",
+        help="the learned policy or u ≡ 0",
+    )
+    evaluate.add_argument(
+        "--out", metavar="DIR", help="where evaluate.csv/.json go (default: RUN/evaluate)"
+    )
     evaluate.set_defaults(run=run_evaluate_command)
 
     robustness = commands.add_parser(
@@ -39,7 +59,9 @@ def add_report_parsers(commands: argparse._SubParsersAction) -> None:
     )
     robustness.add_argument("run_dir", metavar="RUN", help="a run directory of pmrl train")
     robustness.add_argument("--episodes", type=int, default=10, help="walks per start-noise level")
-    robustness.add_argument("--out", metavar="DIR", help="where robustness.csv/.png go (default: RUN/robustness)")
+    robustness.add_argument(
+        "--out", metavar="DIR", help="where robustness.csv/.png go (default: RUN/robustness)"
+    )
     robustness.set_defaults(run=run_robustness_command)
 
     report = commands.add_parser("report", help="every figure of the paper for one run")
@@ -50,7 +72,9 @@ def add_report_parsers(commands: argparse._SubParsersAction) -> None:
     animate = commands.add_parser("animate", help="an animated GIF of a walk of a trained run")
     animate.add_argument("run_dir", metavar="RUN", help="a run directory of pmrl train")
     animate.add_argument(
-        "--trial", default="greedy", metavar="greedy|N",
+        "--trial",
+        default="greedy",
+        metavar="greedy|N",
         help="the final greedy walk (default) or training trial N, replayed",
     )
     animate.add_argument("--compare-nominal", action="store_true", help="the u ≡ 0 walk beside it")
@@ -73,7 +97,9 @@ def _push(text: str) -> tuple[float, float]:
             raise ValueError
         return float(impulse), float(time_s)
     except ValueError:
-        raise SystemExit(f"pmrl: --push {text!r}: expected N_S@T, e.g. 0.3@5 (N·s at 5 s)") from None
+        raise SystemExit(
+            f"pmrl: --push {text!r}: expected N_S@T, e.g. 0.3@5 (N·s at 5 s)"
+        ) from None
 
 
 def run_evaluate_command(args: argparse.Namespace) -> int:
@@ -84,7 +110,9 @@ def run_evaluate_command(args: argparse.Namespace) -> int:
     try:
         conditions = Conditions(
             friction=args.friction,
-            start_noise=None if args.start_noise is None else _pair(args.start_noise, "--start-noise"),
+            start_noise=None
+            if args.start_noise is None
+            else _pair(args.start_noise, "--start-noise"),
             pushes=tuple(_push(p) for p in args.push),
             mass_scale=args.mass_scale,
         )
@@ -92,7 +120,7 @@ def run_evaluate_command(args: argparse.Namespace) -> int:
         episodes = evaluate(
             args.run_dir, conditions, episodes=args.episodes, policy=args.policy, out_dir=out
         )
-    except (ValueError, FileNotFoundError) as error:
+    except (ValueError, FileNotFoundError, RuntimeError) as error:
         raise SystemExit(f"pmrl evaluate: {error}") from None
     print(format_table(episodes))
     print(f"table: {out / 'evaluate.csv'} and {out / 'evaluate.json'}")
@@ -106,10 +134,12 @@ def run_robustness_command(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path(args.run_dir) / "robustness"
     try:
         points = robustness(
-            args.run_dir, out, episodes=args.episodes,
+            args.run_dir,
+            out,
+            episodes=args.episodes,
             progress=lambda text: print(text, file=sys.stderr, flush=True),
         )
-    except (ValueError, FileNotFoundError) as error:
+    except (ValueError, FileNotFoundError, RuntimeError) as error:
         raise SystemExit(f"pmrl robustness: {error}") from None
     print(f"{'sweep':>12} {'value':>7} {'policy':>8} {'walks':>5} {'succeed':>7}")
     for p in points:
@@ -125,7 +155,7 @@ def run_report_command(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     try:
         files = report(args.run_dir, args.out)
-    except (ValueError, FileNotFoundError) as error:
+    except (ValueError, FileNotFoundError, RuntimeError) as error:
         raise SystemExit(f"pmrl report: {error}") from None
     for name, pair in files.items():
         print(f"{name}: {pair.png}")
@@ -143,11 +173,13 @@ def run_animate_command(args: argparse.Namespace) -> int:
         try:
             trial = int(args.trial)
         except ValueError:
-            raise SystemExit(f"pmrl animate: --trial {args.trial!r}: expected greedy or a trial number") from None
+            raise SystemExit(
+                f"pmrl animate: --trial {args.trial!r}: expected greedy or a trial number"
+            ) from None
     out = Path(args.out) if args.out else Path(args.run_dir) / "walk.gif"
     try:
         path = animate_run(args.run_dir, out, trial=trial, compare_nominal=args.compare_nominal)
-    except (ValueError, FileNotFoundError) as error:
+    except (ValueError, FileNotFoundError, RuntimeError) as error:
         raise SystemExit(f"pmrl animate: {error}") from None
     print(f"animation: {path} ({path.stat().st_size / 1e6:.2f} MB)")
     return 0

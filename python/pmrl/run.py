@@ -26,7 +26,14 @@ from pmrl import _checkpoint
 from pmrl._core import Walker
 from pmrl.config import Config
 from pmrl.learner import PoincareLearner
-from pmrl.trainer import CONFIG_NAME, EVALUATIONS_NAME, TRIALS_NAME, TrialOutcome, reset_seed, run_trial
+from pmrl.trainer import (
+    CONFIG_NAME,
+    EVALUATIONS_NAME,
+    TRIALS_NAME,
+    TrialOutcome,
+    reset_seed,
+    run_trial,
+)
 
 Policy = Literal["greedy", "nominal"]
 """``"greedy"``: the learned policy's mean action A(x); ``"nominal"``: u ≡ 0 (the pattern)."""
@@ -235,6 +242,12 @@ class Run:
     """One dict per trial, the rows of ``trials.csv`` (numbers parsed)."""
     evaluations: tuple[dict[str, Any], ...]
     """The greedy evaluations, the rows of ``evaluations.csv`` (numbers parsed)."""
+    _walkers: dict[tuple[Any, ...], Walker] = dataclasses.field(
+        default_factory=dict, compare=False, repr=False
+    )
+    """Walkers already built, by configuration: a reset makes every trial independent of the
+    one before, and building one can cost seconds (a ``robot`` walker records the state
+    machine's gait)."""
 
     @property
     def seed(self) -> int:
@@ -253,8 +266,18 @@ class Run:
         return {**base, **conditions.walker_overrides(base)}
 
     def make_walker(self, conditions: Conditions | None = None) -> Walker:
-        """A simulated walker with the run's configuration, changed by ``conditions``."""
-        return Walker(config=self.walker_config(conditions))
+        """A simulated walker with the run's configuration, changed by ``conditions`` (one per
+        configuration, reused).
+
+        A ``robot`` run's pattern is the state machine's gait recorded on the plant, so changed
+        plant conditions record it again on the changed plant; RuntimeError if the state
+        machine cannot walk there.
+        """
+        config = self.walker_config(conditions)
+        key = tuple(sorted(config.items()))
+        if key not in self._walkers:
+            self._walkers[key] = Walker(config=config)
+        return self._walkers[key]
 
     def policy(self, policy: Policy = "greedy") -> PoincareLearner | NominalPolicy:
         """The learner (greedy actions) or u ≡ 0."""
@@ -282,7 +305,6 @@ class Run:
         reset = self.final_evaluation_seed() if seed is None else int(seed)
         outcome = run_trial(walker, self.policy(policy), seed=reset)  # type: ignore[arg-type]
         return walker.walk(outcome)
-
 
     def episode_seed(self, episode: int) -> int:
         """The reset seed of evaluation episode ``episode``: episode 0 is the final evaluation's
@@ -367,4 +389,3 @@ def _parse(text: str | None) -> Any:
         except ValueError:
             continue
     return text
-

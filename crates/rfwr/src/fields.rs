@@ -59,7 +59,9 @@ impl Rfwr {
             .map(|k| {
                 let p = self.field_p(k).unwrap_or_default();
                 last_entry_of_inverse(p, n_aug).ok_or_else(|| {
-                    Error::format(format!("field {k} has a singular P (not positive definite)"))
+                    Error::format(format!(
+                        "field {k} has a singular P (not positive definite)"
+                    ))
                 })
             })
             .collect()
@@ -94,7 +96,11 @@ impl Rfwr {
                     .chunks_exact(n_aug)
                     .zip(&x_tilde[..n_aug])
                     .map(|(row, xr)| {
-                        xr * row.iter().zip(&x_tilde[..n_aug]).map(|(a, b)| a * b).sum::<f64>()
+                        xr * row
+                            .iter()
+                            .zip(&x_tilde[..n_aug])
+                            .map(|(a, b)| a * b)
+                            .sum::<f64>()
                     })
                     .sum();
                 variance += pass.w[k] * pass.w[k] * leverage;

@@ -64,7 +64,9 @@ def receptive_fields(
                 edgecolors="0.3",
                 linewidths=0.3,
             )
-            figure.colorbar(points, ax=axes, label=f"{name.removesuffix('_rad')} of the centre [rad]")
+            figure.colorbar(
+                points, ax=axes, label=f"{name.removesuffix('_rad')} of the centre [rad]"
+            )
             axes.set_title(f"{map_name}: {len(centres)} fields", fontsize=10)
             axes.set_xlabel("d [m]")
             axes.set_ylabel("ḋ [m/s]")

@@ -111,8 +111,14 @@ def _rf_figure(summaries: Sequence[Mapping[str, Any]], out_png: Path, preset: st
         axes.plot(positions[i] + jitter, counts[:, i], "o", color="C0", ms=4, alpha=0.8)
     axes.plot([], [], "o", color="C0", ms=4, label=f"each of {len(counts)} seeds")
     axes.scatter(
-        positions, [paper[m] for m in MODELS], marker="_", s=900, color="C3", lw=2.5,
-        label="paper", zorder=3,
+        positions,
+        [paper[m] for m in MODELS],
+        marker="_",
+        s=900,
+        color="C3",
+        lw=2.5,
+        label="paper",
+        zorder=3,
     )
     axes.set_xticks(positions)
     axes.set_xticklabels(["V", "policy A", "map f1", "map f2"])

@@ -33,7 +33,9 @@ def walker_pattern(walker_config: Mapping[str, Any]) -> NominalPattern:
     tolerance = float(walker_config["via_point_tolerance_rad"])
     if walker_config["pattern"] == "human":
         return NominalPattern.human(float(walker_config["human_scale"]), tolerance=tolerance)
-    params = {k[len("plant.") :]: float(v) for k, v in walker_config.items() if k.startswith("plant.")}
+    params = {
+        k[len("plant.") :]: float(v) for k, v in walker_config.items() if k.startswith("plant.")
+    }
     machine = {
         k[len("state_machine.") :]: float(v)
         for k, v in walker_config.items()
@@ -97,11 +99,20 @@ def pattern_figure(
         axes.plot(via_phase, via_angle, "o", ms=5, mfc="white", mec="0.2", label="via-points")
         if selected:
             axes.plot(
-                via_phase[selected], via_angle[selected], "o", ms=6, color="C1",
+                via_phase[selected],
+                via_angle[selected],
+                "o",
+                ms=6,
+                color="C1",
                 label="modulated via-points",
             )
-        rows += [["nominal", joint, p, a] for p, a in zip(phase.tolist(), nominal.tolist(), strict=True)]
-        rows += [["via_point", joint, p, a] for p, a in zip(via_phase.tolist(), via_angle.tolist(), strict=True)]
+        rows += [
+            ["nominal", joint, p, a] for p, a in zip(phase.tolist(), nominal.tolist(), strict=True)
+        ]
+        rows += [
+            ["via_point", joint, p, a]
+            for p, a in zip(via_phase.tolist(), via_angle.tolist(), strict=True)
+        ]
         rows += [["modulated", joint, float(via_phase[k]), float(via_angle[k])] for k in selected]
         if shifted is not None:
             leg_phase, angle = shifted[joint]
@@ -117,10 +128,18 @@ def pattern_figure(
                     np.asarray(v) for v in pattern.modulated_via_points(joint, offset)
                 )
                 axes.plot(
-                    moved_phase[selected], moved_angle[selected], "D", ms=5, mfc="white",
-                    mec="C3", label="modulated via-points + u",
+                    moved_phase[selected],
+                    moved_angle[selected],
+                    "D",
+                    ms=5,
+                    mfc="white",
+                    mec="C3",
+                    label="modulated via-points + u",
                 )
-            rows += [["shifted", joint, p, a] for p, a in zip(leg_phase.tolist(), angle.tolist(), strict=True)]
+            rows += [
+                ["shifted", joint, p, a]
+                for p, a in zip(leg_phase.tolist(), angle.tolist(), strict=True)
+            ]
         axes.set_title(f"{joint}", fontsize=10)
         axes.set_xlabel("phase of the leg [rad] (0: its touchdown)")
         axes.set_ylabel(f"{joint} flexion [rad]")

@@ -57,7 +57,10 @@ def report(
         title="State machine's recorded pattern" if robot else "Nominal pattern (human gait × 0.7)",
     )
     files["fig4_stick_figures"] = stick_figures(
-        nominal, learned, out / "fig4_stick_figures.png", title=f"Before and after learning ({name})"
+        nominal,
+        learned,
+        out / "fig4_stick_figures.png",
+        title=f"Before and after learning ({name})",
     )
     curve = "fig11_learning_curve" if robot else "fig5_learning_curve"
     files[curve] = learning_curve(

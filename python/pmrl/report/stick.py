@@ -82,7 +82,10 @@ def stick_points(q: NDArray[np.float64], lengths: LinkLengths) -> StickPoints:
     q = np.atleast_2d(np.asarray(q, dtype=np.float64))
     hip = q[:, 0:2]
     points = {}
-    for side, column, shin in (("left", 2, lengths.shin_left_m), ("right", 4, lengths.shin_right_m)):
+    for side, column, shin in (
+        ("left", 2, lengths.shin_left_m),
+        ("right", 4, lengths.shin_right_m),
+    ):
         thigh_angle = q[:, column]
         shin_angle = q[:, column] - q[:, column + 1]
         knee = hip + lengths.thigh_m * _down_along(thigh_angle)
@@ -106,9 +109,9 @@ def stance_state(
         hip_rate, knee_rate = qd[rows, column], qd[rows, column + 1]
         shin_angle = hip_angle - knee_angle
         foot_x = lengths.thigh_m * np.sin(hip_angle) + shin * np.sin(shin_angle)
-        foot_x_rate = lengths.thigh_m * np.cos(hip_angle) * hip_rate + shin * np.cos(
-            shin_angle
-        ) * (hip_rate - knee_rate)
+        foot_x_rate = lengths.thigh_m * np.cos(hip_angle) * hip_rate + shin * np.cos(shin_angle) * (
+            hip_rate - knee_rate
+        )
         d[rows] = -foot_x
         d_dot[rows] = -foot_x_rate
     return d, d_dot
@@ -171,6 +174,4 @@ def draw_biped(
 def draw_ground(axes: Any, x_low: float, x_high: float) -> None:
     """The ground line y = 0 with hatching below it, from ``x_low`` to ``x_high`` [m]."""
     axes.axhline(0.0, color=GROUND_COLOUR, lw=1.0, zorder=0)
-    axes.fill_between(
-        [x_low, x_high], [-0.03, -0.03], [0.0, 0.0], color="0.9", zorder=-1, lw=0
-    )
+    axes.fill_between([x_low, x_high], [-0.03, -0.03], [0.0, 0.0], color="0.9", zorder=-1, lw=0)

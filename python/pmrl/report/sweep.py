@@ -9,6 +9,10 @@ Four sweeps, each point the fraction of walks that succeed (the trainer's succes
   perturbation of issue 14's robust-walk test), ``episodes`` walks per level;
 - total mass ±20 % (every link's mass and moment of inertia scaled).
 
+For a ``robot`` run the pattern is the state machine's gait recorded on the plant, so friction
+and mass points record it again on the changed plant; where the state machine cannot walk, no
+walker exists and the point counts as failed (``episodes`` 0, fraction 0).
+
 Friction, push and mass points start as the run did: with a deterministic start every episode
 would be the same walk, so such a point is walked once (its fraction is 0 or 1). Start noise
 points walk ``episodes`` seeds (:meth:`pmrl.run.Run.episode_seed`).
@@ -117,6 +121,10 @@ def robustness(
             for value in values:
                 conditions = make(value)
                 n = 1 if sweep == "start_noise" and value == 0.0 else walks
+                try:
+                    run.make_walker(conditions)
+                except RuntimeError:  # a robot run's state machine cannot record its gait
+                    n = 0
                 results = [
                     run.walk(conditions, seed=run.episode_seed(e), policy=policy, trace=False)
                     for e in range(n)
@@ -130,9 +138,9 @@ def robustness(
                         policy=policy,
                         episodes=n,
                         successes=successes,
-                        fraction=successes / n,
-                        mean_walked_s=float(np.mean([w.outcome.duration_s for w in results])),
-                        mean_distance_m=float(np.mean([w.distance_m for w in results])),
+                        fraction=successes / n if n else 0.0,
+                        mean_walked_s=_mean([w.outcome.duration_s for w in results]),
+                        mean_distance_m=_mean([w.distance_m for w in results]),
                     )
                 )
             if progress is not None:
@@ -142,6 +150,10 @@ def robustness(
         write_csv(out / "robustness.csv", ROBUSTNESS_COLUMNS, (p.row() for p in points))
         robustness_figure(points, out / "robustness.png", run=run)
     return points
+
+
+def _mean(values: Sequence[float]) -> float:
+    return float(np.mean(values)) if values else 0.0
 
 
 def robustness_figure(points: Sequence[SweepPoint], out_png: Path, *, run: Run) -> Path:

@@ -103,7 +103,12 @@ def stick_figures(
         draw_ground(axes, x_low, x_high)
         for i, row in enumerate(rows):
             draw_biped(
-                axes, points, i, stance=int(walk.stance[row]), lengths=lengths, linewidth=1.1,
+                axes,
+                points,
+                i,
+                stance=int(walk.stance[row]),
+                lengths=lengths,
+                linewidth=1.1,
                 boom=i in (0, len(rows) - 1),
             )
         end = walk.sections[-1]
@@ -163,8 +168,10 @@ def phase_portrait(
     )
     for index, colour, name in ((0, "C0", "φ = π/2"), (1, "C1", "φ = 3π/2")):
         states = np.array([s.x for s in sections if s.section == index]).reshape(-1, 2)
-        portrait.plot(states[:, 0], states[:, 1], "o", ms=3.5, color=colour, label=f"section {name}")
-        first = states[: LOCI_STEPS]
+        portrait.plot(
+            states[:, 0], states[:, 1], "o", ms=3.5, color=colour, label=f"section {name}"
+        )
+        first = states[:LOCI_STEPS]
         loci.plot(first[:, 0], first[:, 1], "-", color=colour, lw=0.8, alpha=0.7)
         loci.scatter(
             first[:, 0],
@@ -198,7 +205,9 @@ def phase_portrait(
     if len(times) > 2:
         mids = 0.5 * (times[1:] + times[:-1])
         step_speed = np.diff(hips) / np.diff(times)
-        speed_axes.plot(mids, step_speed, "-o", ms=2.5, color="C2", lw=1.4, label="mean per half cycle")
+        speed_axes.plot(
+            mids, step_speed, "-o", ms=2.5, color="C2", lw=1.4, label="mean per half cycle"
+        )
     speed_axes.set_xlabel("time [s]")
     speed_axes.set_ylabel("forward speed [m/s]")
     speed_axes.set_title(
@@ -206,21 +215,25 @@ def phase_portrait(
         fontsize=10,
     )
     speed_axes.grid(True, color="0.92")
-    speed_axes.legend(fontsize=8, frameon=False, loc="lower right")
+    speed_axes.legend(fontsize=8, loc="lower right", framealpha=0.9)
     figure.suptitle(title)
 
     out_png = Path(out_png)
     csv_path = write_csv(
         out_png.with_suffix(".csv"),
         PHASE_COLUMNS,
-        zip(walk.time_s.tolist(), d.tolist(), d_dot.tolist(), speed.tolist(), walk.stance.tolist(), strict=True),
+        zip(
+            walk.time_s.tolist(),
+            d.tolist(),
+            d_dot.tolist(),
+            speed.tolist(),
+            walk.stance.tolist(),
+            strict=True,
+        ),
     )
     write_csv(
         out_png.with_name(f"{out_png.stem}_sections.csv"),
         SECTION_COLUMNS,
-        (
-            [i, s.time_s, s.section, s.steps, s.x[0], s.x[1]]
-            for i, s in enumerate(sections)
-        ),
+        ([i, s.time_s, s.section, s.steps, s.x[0], s.x[1]] for i, s in enumerate(sections)),
     )
     return ReportFiles(save_png(figure, out_png), csv_path)

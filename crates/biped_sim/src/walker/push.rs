@@ -41,8 +41,8 @@ pub(crate) enum PushField {
 
 impl HipPushes {
     /// The keys of every slot, `(key, unit, doc, slot, field)`, in order.
-    pub(crate) fn keys() -> impl Iterator<Item = (String, &'static str, &'static str, usize, PushField)>
-    {
+    pub(crate) fn keys(
+    ) -> impl Iterator<Item = (String, &'static str, &'static str, usize, PushField)> {
         (0..MAX_PUSHES).flat_map(|slot| {
             [
                 (
