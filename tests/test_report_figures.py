@@ -4,6 +4,7 @@ are the forward kinematics of the trace, the GIF plays the walk in real time."""
 from __future__ import annotations
 
 import csv
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -17,6 +18,7 @@ import pmrl
 from pmrl.cli import main
 from pmrl.report.animation import animate, frame_times
 from pmrl.report.fields_figure import fields_columns
+from pmrl.report.multi_seed import DISTANCE_COLUMNS, RF_COLUMNS, multi_seed_figures
 from pmrl.report.pattern_figure import PATTERN_COLUMNS
 from pmrl.report.run_report import report
 from pmrl.report.stick import LinkLengths, stance_state, stick_points
@@ -186,3 +188,40 @@ def test_import_pmrl_does_not_import_matplotlib() -> None:
     code = "import sys, pmrl, pmrl.trainer, pmrl.run; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_multi_seed_figures_from_a_summary(run_dir: Path, tmp_path: Path) -> None:
+    run = load_run(run_dir)
+    counts = run.learner.rf_counts()
+    summaries = [
+        {"seed": 0, "run_dir": str(run_dir), "rf_counts": counts},
+        {
+            "seed": 1,
+            "run_dir": str(run_dir),
+            "rf_counts": counts,
+            "final_distance_m": 2.5,
+            "final_walk_s": 15.0,
+            "final_success": True,
+        },
+    ]
+    summary = tmp_path / "summary.json"
+    summary.write_text(json.dumps(summaries))
+    files = multi_seed_figures(tmp_path / "figures", summary)
+    assert set(files) == {"curves", "final_distance", "rf_counts"}
+    distances = rows(files["final_distance"].csv)
+    assert header(files["final_distance"].csv) == DISTANCE_COLUMNS
+    assert float(distances[0]["final_distance_m"]) == run.walk(trace=False).distance_m
+    assert float(distances[1]["final_distance_m"]) == 2.5
+    table = rows(files["rf_counts"].csv)
+    assert header(files["rf_counts"].csv) == RF_COLUMNS
+    assert table[-1] == {
+        "seed": "paper",
+        "rf_value": "400",
+        "rf_policy": "400",
+        "rf_map1": "443",
+        "rf_map2": "393",
+    }
+    assert int(table[0]["rf_map1"]) == counts["map1"]
+    with pytest.raises(ValueError, match="non-empty list"):
+        summary.write_text("[]")
+        multi_seed_figures(tmp_path, summary)

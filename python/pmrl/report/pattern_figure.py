@@ -96,6 +96,8 @@ def pattern_figure(
         axes.plot(phase, nominal, color="0.2", lw=1.6, label="nominal pattern (u = 0)")
         via_phase, via_angle = (np.asarray(v) for v in pattern.via_points(joint))
         selected = pattern.selected(joint)
+        if action is not None and _joint_offset(action, joint) is None:
+            selected = []  # a knee-only action (§IV) leaves the hip's via-points where they are
         axes.plot(via_phase, via_angle, "o", ms=5, mfc="white", mec="0.2", label="via-points")
         if selected:
             axes.plot(

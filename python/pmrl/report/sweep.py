@@ -161,7 +161,7 @@ def robustness_figure(points: Sequence[SweepPoint], out_png: Path, *, run: Run) 
     from matplotlib.figure import Figure
 
     walker = run.config.walker
-    figure = Figure(figsize=(14.0, 3.8), layout="constrained")
+    figure = Figure(figsize=(14.0, 4.2), layout="constrained")
     panels = figure.subplots(1, 4, sharey=True)
     labels = {
         "friction": ("ground friction μ", float(walker["plant.ground_friction"])),
@@ -190,7 +190,18 @@ def robustness_figure(points: Sequence[SweepPoint], out_png: Path, *, run: Run) 
         axes.set_xlabel(xlabel)
         axes.set_ylim(-0.05, 1.05)
         axes.grid(True, color="0.92")
-        axes.legend(fontsize=8, frameon=False, loc="best")
+    handles = {}
+    for axes in panels:
+        for handle, label in zip(*axes.get_legend_handles_labels(), strict=True):
+            handles.setdefault(label, handle)
+    figure.legend(
+        handles.values(),
+        handles.keys(),
+        loc="outside lower center",
+        ncols=len(handles),
+        fontsize=9,
+        frameon=False,
+    )
     panels[0].set_ylabel("fraction of walks that succeed")
     figure.suptitle(f"Robustness of the final policy ({run.run_dir.name})", fontsize=11)
     return save_png(figure, out_png)

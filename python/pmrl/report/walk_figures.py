@@ -48,8 +48,11 @@ STICK_COLUMNS = [
 """Columns of the Fig. 4 CSV: one row per drawn posture; strip 0 is u ≡ 0, 1 the learned policy;
 foot points are the centres of the round feet; stance 0 left, 1 right."""
 
+PHASE_EVERY_TICKS = 5
+"""Fig. 7 draws (and its CSV lists) every this many ticks of the trajectory (5 ms; the sections'
+states are exact)."""
 PHASE_COLUMNS = ["time_s", "d_m", "d_dot_m_per_s", "hip_speed_m_per_s", "stance"]
-"""Columns of the Fig. 7 per-tick CSV."""
+"""Columns of the Fig. 7 trajectory CSV, one row every :data:`PHASE_EVERY_TICKS` ticks."""
 SECTION_COLUMNS = ["index", "time_s", "section", "steps", "d_m", "d_dot_m_per_s"]
 """Columns of the Fig. 7 sections CSV (one row per Poincaré section reached)."""
 
@@ -151,20 +154,22 @@ def phase_portrait(
     ``<stem>_sections.csv`` (:data:`SECTION_COLUMNS`).
     """
     lengths = LinkLengths.from_walker_config(walk.walker_config)
-    d, d_dot = stance_state(walk.q, walk.qd, walk.stance, lengths)
-    speed = walk.qd[:, 0]
+    rows = slice(None, None, PHASE_EVERY_TICKS)
+    time_s, stance = walk.time_s[rows], walk.stance[rows]
+    d, d_dot = stance_state(walk.q[rows], walk.qd[rows], stance, lengths)
+    speed = walk.qd[rows, 0]
     sections = [s for s in walk.sections if s.section is not None]
 
     figure = Figure(figsize=(13.0, 4.3), layout="constrained")
     portrait, loci, speed_axes = figure.subplots(1, 3, width_ratios=[1.0, 1.0, 1.3])
     # One line per stance: d jumps to the new stance foot at every touchdown.
-    switches = np.flatnonzero(np.diff(walk.stance)) + 1
+    switches = np.flatnonzero(np.diff(stance)) + 1
     portrait.plot(
         np.insert(d, switches, np.nan),
         np.insert(d_dot, switches, np.nan),
         color="0.7",
         lw=0.6,
-        label="trajectory (every 1 ms, one line per stance)",
+        label=f"trajectory ({PHASE_EVERY_TICKS} ms steps, one line per stance)",
     )
     for index, colour, name in ((0, "C0", "φ = π/2"), (1, "C1", "φ = 3π/2")):
         states = np.array([s.x for s in sections if s.section == index]).reshape(-1, 2)
@@ -199,7 +204,9 @@ def phase_portrait(
     loci.set_title(f"section states, steps 1-{LOCI_STEPS} (light → dark)", fontsize=10)
     loci.legend(fontsize=8, frameon=False, loc="best")
 
-    speed_axes.plot(walk.time_s, speed, color="0.75", lw=0.5, label="hip ẋ (every 1 ms)")
+    speed_axes.plot(
+        time_s, speed, color="0.75", lw=0.5, label=f"hip ẋ (every {PHASE_EVERY_TICKS} ms)"
+    )
     times = np.array([s.time_s for s in walk.sections])
     hips = np.array([s.hip_x_m for s in walk.sections])
     if len(times) > 2:
@@ -223,11 +230,11 @@ def phase_portrait(
         out_png.with_suffix(".csv"),
         PHASE_COLUMNS,
         zip(
-            walk.time_s.tolist(),
+            time_s.tolist(),
             d.tolist(),
             d_dot.tolist(),
             speed.tolist(),
-            walk.stance.tolist(),
+            stance.tolist(),
             strict=True,
         ),
     )
