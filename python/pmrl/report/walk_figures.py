@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.ticker import MaxNLocator
 
 from pmrl.report._files import save_png, write_csv
 from pmrl.report.curves import ReportFiles
@@ -199,6 +200,8 @@ def phase_portrait(
     portrait.set_ylabel("ḋ [m/s]")
     portrait.set_title("phase portrait, whole trial", fontsize=10)
     portrait.legend(fontsize=8, frameon=False, loc="best")
+    for axes in (portrait, loci):
+        axes.xaxis.set_major_locator(MaxNLocator(5))
     loci.set_xlabel("d [m]")
     loci.set_ylabel("ḋ [m/s]")
     loci.set_title(f"section states, steps 1-{LOCI_STEPS} (light → dark)", fontsize=10)
