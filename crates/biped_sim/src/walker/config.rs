@@ -6,7 +6,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use super::push::HipPushes;
+use super::push::{HipPushes, MAX_PUSHES};
 use crate::plant::BipedParams;
 use crate::state_machine::StateMachineParams;
 use crate::{Error, Result};
@@ -342,8 +342,9 @@ impl WalkerConfig {
         })
     }
 
-    /// Number of walker keys (without `plant.*` and `state_machine.*`).
-    pub const WALKER_KEY_COUNT: usize = WALKER_KEYS.len();
+    /// Number of walker keys, the push slots' included (without `plant.*` and
+    /// `state_machine.*`).
+    pub const WALKER_KEY_COUNT: usize = WALKER_KEYS.len() + 2 * MAX_PUSHES;
 
     /// Whether `key` names a setting.
     pub fn has_key(&self, key: &str) -> bool {
