@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 from pmrl.report._files import save_png, write_csv
 from pmrl.report.curves import ReportFiles, multi_seed_curves
@@ -84,14 +86,22 @@ def _distance_figure(
     axes = figure.add_subplot()
     colours = ["C0" if r[2] else "C3" for r in rows]
     axes.bar([str(s) for s in seeds], distance, color=colours)
-    axes.axhline(float(np.median(distance)), color="0.4", ls="--", lw=1.0, label="median")
-    axes.bar([], [], color="C0", label="final walk succeeds")
-    axes.bar([], [], color="C3", label="final walk fails")
+    axes.axhline(float(np.median(distance)), color="0.4", ls="--", lw=1.0)
     axes.set_xlabel("seed")
     axes.set_ylabel("distance of the final greedy walk [m]")
     axes.set_title(f"Final greedy walk per seed ({preset})")
     axes.grid(True, axis="y", color="0.92")
-    axes.legend(fontsize=8, frameon=False, loc="lower right")
+    figure.legend(
+        handles=[
+            Patch(color="C0", label="final walk succeeds"),
+            Patch(color="C3", label="final walk fails"),
+            Line2D([], [], color="0.4", ls="--", lw=1.0, label="median"),
+        ],
+        loc="outside lower center",
+        ncols=3,
+        fontsize=8,
+        frameon=False,
+    )
     csv_path = write_csv(
         out_png.with_suffix(".csv"),
         DISTANCE_COLUMNS,
@@ -109,7 +119,6 @@ def _rf_figure(summaries: Sequence[Mapping[str, Any]], out_png: Path, preset: st
     for i in range(len(MODELS)):
         jitter = np.linspace(-0.15, 0.15, len(counts)) if len(counts) > 1 else np.zeros(1)
         axes.plot(positions[i] + jitter, counts[:, i], "o", color="C0", ms=4, alpha=0.8)
-    axes.plot([], [], "o", color="C0", ms=4, label=f"each of {len(counts)} seeds")
     axes.scatter(
         positions,
         [paper[m] for m in MODELS],
@@ -117,7 +126,6 @@ def _rf_figure(summaries: Sequence[Mapping[str, Any]], out_png: Path, preset: st
         s=900,
         color="C3",
         lw=2.5,
-        label="paper",
         zorder=3,
     )
     axes.set_xticks(positions)
@@ -125,7 +133,18 @@ def _rf_figure(summaries: Sequence[Mapping[str, Any]], out_png: Path, preset: st
     axes.set_ylabel("receptive fields after learning")
     axes.set_title(f"Receptive fields against the paper's ({preset})")
     axes.grid(True, axis="y", color="0.92")
-    axes.legend(fontsize=8, frameon=False, loc="best")
+    figure.legend(
+        handles=[
+            Line2D(
+                [], [], marker="o", ls="", color="C0", ms=4, label=f"each of {len(counts)} seeds"
+            ),
+            Line2D([], [], color="C3", lw=2.5, label="paper"),
+        ],
+        loc="outside lower center",
+        ncols=2,
+        fontsize=8,
+        frameon=False,
+    )
     rows: list[list[Any]] = [
         [int(s["seed"]), *row] for s, row in zip(summaries, counts.tolist(), strict=True)
     ]
