@@ -22,6 +22,7 @@ from pmrl._command import (
     run_command,
 )
 from pmrl._fields import field_help
+from pmrl.cli_report import REPORT_COMMANDS, add_report_parsers
 from pmrl.config import PRESETS, Config, TrialConfig, load_config
 from pmrl.hardware.cli_robot_train import add_robot_train_parser
 from pmrl.hardware.cli_sim_robot import add_sim_robot_parser, run_sim_robot_command
@@ -71,6 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_sim_robot_parser(commands)
     add_robot_train_parser(commands)
+    add_report_parsers(commands)
     return parser
 
 
@@ -88,6 +90,8 @@ def _setup(args: argparse.Namespace) -> Body | int:
         return _train(args)
     if args.command == "robot-train":
         return args.run(args)
+    if args.command in REPORT_COMMANDS:
+        return int(args.run(args))
     if args.command == "sim-robot":
         return lambda: _sim_robot(args)
     return _reproduce(args)

@@ -9,9 +9,11 @@
 //! - [`RewardFunction`]: eq. 12 or the survival reward of §IV, and its [`RewardTerms`].
 //! - [`Walker::reset_ticks`] / [`Walker::step_ticks`]: the same trial driven tick by tick by an
 //!   outside policy ([`TickCommand`] → [`TickResult`]).
+//! - [`HipPushes`]: horizontal impulses on the hip at given times (robustness tests).
 
 mod config;
 pub mod initial_step;
+mod push;
 mod result;
 mod reward;
 mod simulated;
@@ -21,6 +23,7 @@ pub use config::{
     action_name, pattern_name, reward_name, ActionKind, ConfigEntry, ConfigValue, PatternSource,
     RewardKind, WalkerConfig,
 };
+pub use push::{HipPush, HipPushes, MAX_PUSHES};
 pub use result::SectionResult;
 pub use reward::{OptionReturn, RewardFunction, RewardTerms};
 pub use simulated::{TickCommand, TickResult, Walker};
