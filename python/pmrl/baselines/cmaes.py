@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from pmrl.baselines.recorder import Trial, TrialRecorder
 from pmrl.baselines.runs import Evaluation, RunResult
-from pmrl.baselines.success import MIN_SPEED_M_S
+from pmrl.baselines.success import min_speed_m_s
 from pmrl.envs.poincare import PoincareWalkerEnv
 
 POLICIES = ("constant", "linear")
@@ -71,7 +71,7 @@ def run_cmaes(
     if budget_trials < 1:
         raise ValueError(f"budget_trials = {budget_trials!r}: expected at least 1 trial")
     started = time.perf_counter()
-    min_speed = MIN_SPEED_M_S[preset]
+    min_speed = min_speed_m_s(preset)
     problem = PoincareWalkerEnv(preset)
     train_env = TrialRecorder(problem, min_speed_m_s=min_speed)
     eval_env = TrialRecorder(PoincareWalkerEnv(preset), min_speed_m_s=min_speed)

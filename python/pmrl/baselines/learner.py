@@ -15,7 +15,7 @@ import numpy as np
 
 from pmrl.baselines.recorder import TrialRecorder
 from pmrl.baselines.runs import Evaluation, RunResult
-from pmrl.baselines.success import MIN_SPEED_M_S
+from pmrl.baselines.success import min_speed_m_s
 from pmrl.config import load_config
 from pmrl.envs.adapter import EnvWalker
 from pmrl.envs.poincare import PoincareWalkerEnv
@@ -35,7 +35,7 @@ def run_learner(
         raise ValueError(f"budget_trials = {budget_trials!r}: expected at least 1 trial")
     started = time.perf_counter()
     config = load_config(preset, {"trial.seed": seed, "trial.n_trials": budget_trials})
-    min_speed = MIN_SPEED_M_S[preset]
+    min_speed = min_speed_m_s(preset)
     train_env = TrialRecorder(PoincareWalkerEnv(preset), min_speed_m_s=min_speed)
     eval_env = TrialRecorder(PoincareWalkerEnv(preset), min_speed_m_s=min_speed)
     learner = PoincareLearner(config.learner)

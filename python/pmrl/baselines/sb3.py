@@ -38,7 +38,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from pmrl.baselines.recorder import Trial, TrialRecorder
 from pmrl.baselines.runs import Evaluation, RunResult
-from pmrl.baselines.success import MIN_SPEED_M_S
+from pmrl.baselines.success import min_speed_m_s
 from pmrl.envs.biped import BipedEnv
 from pmrl.envs.poincare import PoincareWalkerEnv
 
@@ -204,7 +204,7 @@ def _run(
 ) -> RunResult:
     started = time.perf_counter()
     torch.set_num_threads(1)
-    min_speed = MIN_SPEED_M_S["sim"]
+    min_speed = min_speed_m_s("sim")
     recorders, trials = _recorders(make, n_envs, min_speed)
     eval_env = TrialRecorder(make(), min_speed_m_s=min_speed)
     eval_env.reset(seed=seed + 10_000)

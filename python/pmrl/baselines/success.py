@@ -1,23 +1,20 @@
-"""The success test the baselines are measured with (issue 14), in one place.
+"""The success test the baselines are measured with: the trainer's own (issue 14), in one place.
 
-The same rule and signature as ``pmrl.trainer.trial_succeeds`` (main, issue 14); once this
-branch has it, :func:`trial_succeeds` becomes an import of that one and :data:`MIN_SPEED_M_S`
-the presets' ``trial.min_speed_m_s``.
+:func:`trial_succeeds` is :func:`pmrl.trainer.trial_succeeds`, and :func:`min_speed_m_s` reads the
+preset's ``trial.min_speed_m_s``, so that pmrl's learner and every baseline are judged alike.
 """
 
 from __future__ import annotations
 
-MIN_SPEED_M_S = {"sim": 0.15}
-"""``trial.min_speed_m_s`` per preset, m/s: 0.15 for ``sim`` (2.25 m in 15 s)."""
+from pmrl.config import load_config
+from pmrl.trainer import trial_succeeds
+
+__all__ = ["mean_speed", "min_speed_m_s", "trial_succeeds"]
 
 
-def trial_succeeds(
-    *, fell: bool, timed_out: bool, mean_speed_m_s: float, min_speed_m_s: float
-) -> bool:
-    """Issue 14's successful trial: it reached the trial's limit (``timed_out``) without a fall,
-    at a mean forward hip speed over the trial of at least ``min_speed_m_s``. A 15 s shuffle that
-    stays up but does not move is not a success; a 15 s walk at 0.2 m/s is."""
-    return timed_out and not fell and mean_speed_m_s >= min_speed_m_s
+def min_speed_m_s(preset: str) -> float:
+    """``trial.min_speed_m_s`` of ``preset``, m/s (0.15 for ``sim``: 2.25 m in 15 s)."""
+    return load_config(preset).trial.min_speed_m_s
 
 
 def mean_speed(distance_m: float, walked_s: float) -> float:
