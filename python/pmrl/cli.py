@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from pmrl._fields import field_help
+from pmrl.cli_sweep import add_sweep_parser, run_sweep_command
 from pmrl.config import PRESETS, Config, TrialConfig, load_config
 from pmrl.hardware.cli_robot_train import add_robot_train_parser
 from pmrl.hardware.cli_sim_robot import add_sim_robot_parser, run_sim_robot_command
@@ -54,6 +55,14 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument(
         "--jobs", type=int, help="processes run at once (default: the machine's cores)"
     )
+    reproduce.add_argument(
+        "--engine", choices=("process", "ray"), default="process",
+        help="run the seeds in a local process pool, or as Ray tasks (pmrl[ray])",
+    )
+    reproduce.add_argument(
+        "--address", help="with --engine ray: the cluster to join (default: a local one)"
+    )
+    add_sweep_parser(commands)
     add_sim_robot_parser(commands)
     add_robot_train_parser(commands)
     return parser
@@ -76,6 +85,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command == "sim-robot":
         run_sim_robot_command(args)
         return 0
+    if args.command == "sweep":
+        return run_sweep_command(args)
     return _reproduce(args)
 
 
@@ -146,7 +157,8 @@ def _reproduce(args: argparse.Namespace) -> int:
     def done(summary: Any) -> None:
         print(f"seed {summary.seed} done in {summary.wall_s:.1f} s", file=sys.stderr, flush=True)
 
-    summaries = reproduce(config, seeds, out, jobs=args.jobs, on_done=done)
+    summaries = reproduce(config, seeds, out, jobs=args.jobs, on_done=done, engine=args.engine,
+                          address=args.address)
     print(f"{'seed':>4} {'first success':>13} {'final walk [s]':>14} "
           f"{'V':>5} {'A':>5} {'f1':>5} {'f2':>5} {'wall [s]':>8}")
     for s in summaries:

@@ -6,6 +6,9 @@ first successful trial, the final greedy walk, the receptive-field counts, wall 
 time) and ``curves.png`` (every seed's 20-trial moving average with their mean and spread, the
 paper's Fig. 5 and 11). Runs are independent processes (``spawn``, so nothing is inherited but
 the arguments), each deterministic in its seed: the summary does not depend on ``jobs``.
+With ``engine="ray"`` the same seeds run as Ray tasks (a local loopback-only cluster, or the one
+at ``address``; see :mod:`pmrl._ray`) and the summary is written by the same code, so it equals
+the process pool's apart from the wall-clock fields.
 """
 
 from __future__ import annotations
@@ -27,6 +30,8 @@ from pmrl.trainer import TRIALS_NAME, train
 SUMMARY_JSON = "summary.json"
 SUMMARY_CSV = "summary.csv"
 CURVES_NAME = "curves.png"
+ENGINES = ("process", "ray")
+"""Where :func:`reproduce` runs the seeds: a local process pool, or Ray."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -64,18 +69,25 @@ def reproduce(
     *,
     jobs: int | None = None,
     on_done: Callable[[SeedSummary], None] | None = None,
+    engine: str = "process",
+    address: str | None = None,
 ) -> list[SeedSummary]:
     """Train ``config`` once per seed (``trial.seed`` replaced) and summarise; see the module doc.
 
-    ``jobs`` processes run at once (default: the machine's cores; 1 runs in this process).
-    ``on_done`` is called with each seed's summary as it finishes. Returns the summaries in the
-    order of ``seeds``.
+    ``jobs`` processes run at once (default: the machine's cores; 1 runs in this process); with
+    ``engine="ray"`` it is the CPU count of the local cluster, and ``address`` (only with Ray)
+    joins a running cluster instead. ``on_done`` is called with each seed's summary as it
+    finishes. Returns the summaries in the order of ``seeds``.
     """
     if not seeds or len(set(seeds)) != len(seeds):
         raise ValueError(f"seeds = {list(seeds)!r}: expected distinct seeds, at least one")
     workers = (os.cpu_count() or 1) if jobs is None else jobs
     if workers < 1:
         raise ValueError(f"jobs = {jobs!r}: expected at least 1 process")
+    if engine not in ENGINES:
+        raise ValueError(f"engine = {engine!r}: expected one of {list(ENGINES)}")
+    if address is not None and engine != "ray":
+        raise ValueError(f"address = {address!r}: only the ray engine joins a cluster")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     configs = {
@@ -83,7 +95,12 @@ def reproduce(
         for seed in seeds
     }
     done: dict[int, SeedSummary] = {}
-    if workers == 1:
+    if engine == "ray":
+        ray_summaries = _train_seeds_on_ray(
+            list(configs.values()), out, address=address, num_cpus=workers, on_done=on_done
+        )
+        done = {summary.seed: summary for summary in ray_summaries}
+    elif workers == 1:
         for seed in seeds:
             done[seed] = train_seed(configs[seed], out)
             if on_done is not None:
@@ -102,10 +119,38 @@ def reproduce(
     return summaries
 
 
-def train_seed(config: Config, out_dir: Path) -> SeedSummary:
-    """One seed's run into ``out_dir/seed-<seed>`` (top level, so spawned processes can run it)."""
+def _train_seeds_on_ray(
+    configs: Sequence[Config],
+    out: Path,
+    *,
+    address: str | None,
+    num_cpus: int,
+    on_done: Callable[[SeedSummary], None] | None,
+) -> list[SeedSummary]:
+    """Each seed's :func:`train_seed` as a Ray task. No retries: a run directory, once made, is
+    not made again (the sweep, which resumes runs, retries)."""
+    from pmrl._ray import run_tasks
+
+    return run_tasks(
+        train_seed,
+        [(config, out) for config in configs],
+        address=address,
+        num_cpus=None if address is not None else num_cpus,
+        on_result=None if on_done is None else lambda _, summary: on_done(summary),
+    )
+
+
+def train_seed(config: Config, out_dir: Path, *, resume: bool = False) -> SeedSummary:
+    """One seed's run into ``out_dir/seed-<seed>`` (top level, so spawned processes can run it).
+
+    With ``resume`` the run continues from the checkpoint already in that directory.
+    """
     started = time.perf_counter()
-    result = train(config, out_dir=out_dir, run_name=f"seed-{config.trial.seed}", progress=False)
+    name = f"seed-{config.trial.seed}"
+    if resume:
+        result = train(config, resume=out_dir / name, progress=False)
+    else:
+        result = train(config, out_dir=out_dir, run_name=name, progress=False)
     records = result.records
     return SeedSummary(
         seed=config.trial.seed,

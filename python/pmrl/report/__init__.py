@@ -6,6 +6,14 @@ state or display is involved.
 """
 
 from pmrl.report.curves import ReportFiles, learning_curve, moving_average, multi_seed_curves
+from pmrl.report.sweep_figure import sweep_figure
 from pmrl.report.value_map import value_function
 
-__all__ = ["ReportFiles", "learning_curve", "moving_average", "multi_seed_curves", "value_function"]
+__all__ = [
+    "ReportFiles",
+    "learning_curve",
+    "moving_average",
+    "multi_seed_curves",
+    "sweep_figure",
+    "value_function",
+]
