@@ -13,7 +13,9 @@ runs, so ``import pmrl`` never needs it. :func:`run_tasks` either joins the clus
   (``RAY_USAGE_STATS_ENABLED=0`` unless the user's environment says otherwise);
 - a small object store (:data:`LOCAL_OBJECT_STORE_BYTES`): tasks return small summaries.
 
-With ``address`` the user's cluster is used as it is configured, and nothing is started. A Ray
+With ``address`` the user's cluster is used as it is configured, and nothing is started. Ray
+also turns a loopback address into the machine's outward one before it connects, so an address
+on loopback (a cluster of this machine bound to ``127.0.0.1``) gets the same switch. A Ray
 connection already made by the caller (``ray.init`` before) is used and left open.
 """
 
@@ -40,9 +42,9 @@ _USAGE_STATS_ENV = "RAY_USAGE_STATS_ENABLED"
 Result = TypeVar("Result")
 
 
-def import_ray(*, local: bool) -> ModuleType:
-    """The ``ray`` module, imported for a ``local`` cluster (loopback only) or a remote one."""
-    if local and "ray" not in sys.modules:
+def import_ray(*, loopback: bool) -> ModuleType:
+    """The ``ray`` module, imported to use a cluster on ``loopback`` only or any cluster."""
+    if loopback and "ray" not in sys.modules:
         os.environ[_LOOPBACK_ENV] = "0"
     try:
         import ray
@@ -92,13 +94,14 @@ def run_tasks(
 
 @contextlib.contextmanager
 def _connected(address: str | None, num_cpus: int | None) -> Iterator[ModuleType]:
-    ray = import_ray(local=address is None)
+    ray = import_ray(loopback=address is None or on_loopback(address))
     if ray.is_initialized():
         yield ray
         return
     if address is None:
         os.environ.setdefault(_USAGE_STATS_ENV, "0")
         ray.init(
+            address="local",  # a new cluster, whatever RAY_ADDRESS says
             num_cpus=(os.cpu_count() or 1) if num_cpus is None else num_cpus,
             object_store_memory=LOCAL_OBJECT_STORE_BYTES,
             include_dashboard=False,
@@ -115,6 +118,17 @@ def _connected(address: str | None, num_cpus: int | None) -> Iterator[ModuleType
         yield ray
     finally:
         ray.shutdown()
+
+
+def on_loopback(address: str) -> bool:
+    """Whether a Ray address (``host:port``, ``ray://host:port``) names this machine's loopback."""
+    host = address.split("://", 1)[-1].rsplit(":", 1)[0].strip("[]")
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
 
 
 def _require_loopback(ray: ModuleType) -> None:
