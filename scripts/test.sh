@@ -9,9 +9,9 @@ cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --quiet -- -D warnings
 cargo test --workspace --exclude pmrl_py --quiet
 
-echo "== build and install the package with its test extras"
+echo "== build and install the package with its test extras (and Ray, for the sweep tests)"
 python3 -m pip install --quiet --upgrade pip
-python3 -m pip install --quiet ".[test]"
+python3 -m pip install --quiet ".[test,ray]"
 
 echo "== ruff / stubtest"
 python3 -m ruff check python tests benches

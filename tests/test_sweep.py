@@ -237,7 +237,7 @@ def test_a_sweep_on_a_cluster_equals_the_process_pool(tmp_path, cluster, pool_ru
     assert result.figure_png.stat().st_size > 10_000
     with open(result.figure_png.with_suffix(".csv"), newline="") as file:
         assert {(r["point"], r["n"], r["of"]) for r in csv.DictReader(file)
-                if r["metric"] == "final_walk_s"} == {(p, "2", "2") for p in points}
+                if r["metric"] == "final_walk_s"} == {("0.2", "2", "2"), ("5", "2", "2")}
 
     again = sweep(short_config(), [parse_axis(GRID)], SEEDS, tmp_path, address=cluster.address)
     assert [r.status for r in again.rows] == ["skipped"] * 4

@@ -322,10 +322,15 @@ def _write_table(out: Path, grid: Sequence[GridAxis], rows: Sequence[SweepRow]) 
     write_csv(out / TABLE_CSV, header, ([row.get(k, "") for k in header] for row in flat))
     from pmrl.report import sweep_figure  # matplotlib: imported only to draw
 
+    # One axis: its values on the x axis, named once below it; several: the points' names.
+    single = len(grid) == 1
     sweep_figure(
-        [(row.point.name, row.summary.to_dict()) for row in rows],
+        [(row.point.name.split("=", 1)[1] if single else row.point.name, row.summary.to_dict())
+         for row in rows],
         out / FIGURE_NAME,
-        title=f"Sweep over {', '.join(a.key for a in grid) or 'no setting'}",
+        title=f"Sweep over {', '.join(a.key for a in grid) or 'no setting'}, "
+        f"{len({r.summary.seed for r in rows})} seeds",
+        xlabel=grid[0].key if single else "grid point",
     )
 
 

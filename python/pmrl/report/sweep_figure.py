@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -27,10 +26,11 @@ def sweep_figure(
     *,
     metrics: Mapping[str, str] = SWEEP_METRICS,
     title: str = "Sweep",
+    xlabel: str = "grid point",
 ) -> ReportFiles:
     """One panel per metric: every seed's value at its point (dots), the mean over seeds (bar)
     and the range (line); above each point, how many seeds have a value (a run that never
-    succeeded has no first successful trial).
+    succeeded has no first successful trial). The x axis is labelled ``xlabel``.
 
     ``rows`` are (point label, per-seed summary) in the grid's order; points keep the order of
     their first row. Beside ``out_png`` a CSV gives per point and metric ``n``, ``of``, ``mean``,
@@ -46,7 +46,7 @@ def sweep_figure(
     figure = Figure(figsize=(max(6.0, 1.2 * len(points) + 3.0), 2.6 * len(metrics) + 0.8),
                     layout="constrained")
     panels = figure.subplots(len(metrics), 1, sharex=True, squeeze=False)[:, 0]
-    table = []
+    table: list[list[Any]] = []
     for axes, (metric, label) in zip(panels, metrics.items(), strict=True):
         for x, point in enumerate(points):
             values = [float(r[metric]) for p, r in rows if p == point and r[metric] is not None]
@@ -54,16 +54,16 @@ def sweep_figure(
             offsets = np.linspace(-0.15, 0.15, len(values)) if len(values) > 1 else [0.0]
             axes.scatter(x + np.asarray(offsets), values, s=14, color="C0", alpha=0.7,
                          zorder=3)
-            stats = [len(values), of] + (
-                [float(np.mean(values)), float(np.std(values)), min(values), max(values)]
-                if values else [math.nan] * 4
-            )
             if values:
-                axes.vlines(x, stats[4], stats[5], color="0.3", linewidth=1.0)
-                axes.hlines(stats[2], x - 0.25, x + 0.25, color="C3", linewidth=2.0, zorder=4)
-            axes.annotate(f"{len(values)}/{of}", (x, 1.0), xycoords=("data", "axes fraction"),
+                mean, low, high = float(np.mean(values)), min(values), max(values)
+                axes.vlines(x, low, high, color="0.3", linewidth=1.0)
+                axes.hlines(mean, x - 0.25, x + 0.25, color="C3", linewidth=2.0, zorder=4)
+                spread: list[Any] = [mean, float(np.std(values)), low, high]
+            else:
+                spread = [""] * 4
+            axes.annotate(f"{len(values)} of {of}", (x, 1.0), xycoords=("data", "axes fraction"),
                           ha="center", va="bottom", fontsize=8, color="0.3")
-            table.append([point, metric, *stats])
+            table.append([point, metric, len(values), of, *spread])
         axes.set_ylabel(label)
         axes.grid(True, color="0.9")
     panels[0].set_title(title, pad=14)
@@ -74,9 +74,10 @@ def sweep_figure(
     panels[-1].set_xticks(range(len(points)), points, rotation=20 if len(points) > 3 else 0,
                           ha="right" if len(points) > 3 else "center", fontsize=8)
     panels[-1].set_xlim(-0.6, len(points) - 0.4)
+    panels[-1].set_xlabel(xlabel)
     csv_path = write_csv(
         out_png.with_suffix(".csv"),
         ["point", "metric", "n", "of", "mean", "std", "min", "max"],
-        ([*row[:4], *("" if math.isnan(v) else v for v in row[4:])] for row in table),
+        table,
     )
     return ReportFiles(save_png(figure, out_png), csv_path)
