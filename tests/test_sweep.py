@@ -170,6 +170,17 @@ def test_loopback_addresses_are_recognised():
     assert not any(map(on_loopback, ["192.0.2.2:6379", "auto", "head.example:6379", "[fd00::2]:1"]))
 
 
+def test_a_point_where_no_seed_succeeded_is_drawn_without_values(tmp_path):
+    """The figure of the first real sweep failed (matplotlib: x and y must be the same size) at
+    a point where no seed had a successful trial: it drew one jitter offset for zero values."""
+    rows = [("0.2", {"first_success_trial": None, "final_walk_s": 1.5}),
+            ("5", {"first_success_trial": 4, "final_walk_s": 15.0})]
+    with open(sweep_figure(rows, tmp_path / "fig.png").csv, newline="") as file:
+        table = {(r["point"], r["metric"]): r for r in csv.DictReader(file)}
+    assert [table["0.2", "first_success_trial"][k] for k in ("n", "of", "mean", "min")] == [
+        "0", "1", "", ""]
+
+
 def test_reproduce_refuses_an_unknown_engine_and_an_address_without_ray(tmp_path):
     with pytest.raises(ValueError, match="engine = 'dask'"):
         reproduce(short_config(), SEEDS, tmp_path, engine="dask")

@@ -51,10 +51,10 @@ def sweep_figure(
         for x, point in enumerate(points):
             values = [float(r[metric]) for p, r in rows if p == point and r[metric] is not None]
             of = sum(p == point for p, _ in rows)
-            offsets = np.linspace(-0.15, 0.15, len(values)) if len(values) > 1 else [0.0]
-            axes.scatter(x + np.asarray(offsets), values, s=14, color="C0", alpha=0.7,
-                         zorder=3)
             if values:
+                offsets = np.linspace(-0.15, 0.15, len(values)) if len(values) > 1 else [0.0]
+                axes.scatter(x + np.asarray(offsets), values, s=14, color="C0", alpha=0.7,
+                             zorder=3)
                 mean, low, high = float(np.mean(values)), min(values), max(values)
                 axes.vlines(x, low, high, color="0.3", linewidth=1.0)
                 axes.hlines(mean, x - 0.25, x + 0.25, color="C3", linewidth=2.0, zorder=4)
@@ -70,7 +70,7 @@ def sweep_figure(
     panels[-1].scatter([], [], s=14, color="C0", label="one seed")
     panels[-1].plot([], [], color="C3", linewidth=2.0, label="mean over seeds")
     panels[-1].plot([], [], color="0.3", linewidth=1.0, label="range over seeds")
-    panels[-1].legend(loc="best", frameon=False, fontsize=8)
+    panels[-1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False, fontsize=8)
     panels[-1].set_xticks(range(len(points)), points, rotation=20 if len(points) > 3 else 0,
                           ha="right" if len(points) > 3 else "center", fontsize=8)
     panels[-1].set_xlim(-0.6, len(points) - 0.4)
