@@ -9,7 +9,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from pmrl._fields import field_help
-from pmrl.cli_sweep import add_sweep_parser, run_sweep_command
+from pmrl.cli_sweep import add_engine_options, add_sweep_parser, run_sweep_command
 from pmrl.config import PRESETS, Config, TrialConfig, load_config
 from pmrl.hardware.cli_robot_train import add_robot_train_parser
 from pmrl.hardware.cli_sim_robot import add_sim_robot_parser, run_sim_robot_command
@@ -55,16 +55,10 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument(
         "--jobs", type=int, help="processes run at once (default: the machine's cores)"
     )
-    reproduce.add_argument(
-        "--engine", choices=("process", "ray"), default="process",
-        help="run the seeds in a local process pool, or as Ray tasks (pmrl[ray])",
-    )
-    reproduce.add_argument(
-        "--address", help="with --engine ray: the cluster to join (default: a local one)"
-    )
-    add_sweep_parser(commands)
     add_sim_robot_parser(commands)
     add_robot_train_parser(commands)
+    add_sweep_parser(commands)
+    add_engine_options(reproduce)
     return parser
 
 

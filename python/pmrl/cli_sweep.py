@@ -47,6 +47,17 @@ def add_sweep_parser(commands: Any) -> None:
                         help="CPUs of the local cluster (default: the machine's cores)")
 
 
+def add_engine_options(reproduce: argparse.ArgumentParser) -> None:
+    """``--engine`` and ``--address`` of ``pmrl reproduce``: where its seeds run."""
+    reproduce.add_argument(
+        "--engine", choices=("process", "ray"), default="process",
+        help="run the seeds in a local process pool, or as Ray tasks (pmrl[ray])",
+    )
+    reproduce.add_argument(
+        "--address", help="with --engine ray: the cluster to join (default: a local one)"
+    )
+
+
 def run_sweep_command(args: argparse.Namespace) -> int:
     """Run ``pmrl sweep``; returns the exit code (2 for a mistake in the arguments)."""
     from pmrl.sweep import parse_axis, sweep
