@@ -23,7 +23,9 @@ from typing import Any
 import numpy as np
 import pytest
 
+from pmrl import _checkpoint
 from pmrl._ray import import_ray, on_loopback
+from pmrl.cli import main
 from pmrl.config import Config, load_config
 from pmrl.report import sweep_figure
 from pmrl.reproduce import reproduce
@@ -118,6 +120,18 @@ def test_a_bad_setting_fails_before_anything_runs(tmp_path):
         sweep(short_config(), [parse_axis("walker.nope=1")], SEEDS, tmp_path / "b")
     with pytest.raises(ValueError, match="distinct seeds"):
         sweep(short_config(), [], [0, 0], tmp_path / "c")
+    assert not any(tmp_path.iterdir())
+
+
+def test_the_command_reports_a_mistake_in_one_line_with_exit_code_2(tmp_path, capsys):
+    argv = ["sweep", "sim", "--grid", "learner.nope=1", "--seeds", "1", "--out", str(tmp_path)]
+    assert main(argv) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith("pmrl sweep: learner.nope = 1: expected a field of LearnerConfig")
+    assert main(["sweep", "sim", "--seeds", "0"]) == 2
+    assert main(["sweep", "sim", "--address", "127.0.0.1:1", "--jobs", "2"]) == 2
+    assert main(["sweep", str(tmp_path / "missing.toml")]) == 2
+    assert "missing.toml" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
 
 
@@ -284,7 +298,7 @@ def test_a_sweep_resumes_after_its_workers_and_driver_are_killed(tmp_path, clust
 
     # 1. The driver and its running workers killed once two trials of some run are saved.
     driver = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    workers = _wait_for(lambda: _running_tasks() if _max_completed(out, n_trials) >= 2 else [])
+    workers = _wait_for(lambda: _running_tasks() if _max_written(out, n_trials) >= 3 else [])
     driver.kill()
     driver.communicate(timeout=60)
     for pid in workers:
@@ -295,8 +309,9 @@ def test_a_sweep_resumes_after_its_workers_and_driver_are_killed(tmp_path, clust
 
     # 2. Re-run; a worker killed again mid-run is retried by Ray and resumes from its checkpoint.
     driver = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    progress = sum(partial.values())
-    _wait_for(lambda: _running_tasks() if sum(_completed(out).values()) >= progress + 2 else [])
+    progress = sum(_trials_written(out).values())
+    _wait_for(lambda: _running_tasks() if sum(_trials_written(out).values()) >= progress + 2
+              else [])
     for pid in _running_tasks():
         _kill(pid)
     _, stderr = driver.communicate(timeout=120)
@@ -357,20 +372,26 @@ def _wait_for(condition: Any, timeout_s: float = 90.0) -> Any:
     raise AssertionError(f"waited {timeout_s} s for {condition}")
 
 
+def _trials_written(out: Path) -> dict[str, int]:
+    """Rows of each run's trials.csv so far (cheap to poll; a row is written before the
+    checkpoint that covers it, so a run with k rows has saved at least k - 1 trials)."""
+    return {os.fspath(path.parent): len(path.read_text().splitlines()) - 1
+            for path in out.glob("*/seed-*/trials.csv")}
+
+
+def _max_written(out: Path, n_trials: int) -> int:
+    return max((d for d in _trials_written(out).values() if d < n_trials), default=0)
+
+
 def _completed(out: Path) -> dict[str, int]:
-    """Trials saved in each run's checkpoint so far."""
+    """Trials saved in each run's checkpoint (runs without one left out)."""
     done = {}
-    for checkpoint in out.glob("*/seed-*/checkpoint.json"):
+    for run in out.glob("*/seed-*"):
         try:
-            done[str(checkpoint.parent)] = json.loads(checkpoint.read_text())["completed_trials"]
-        except (json.JSONDecodeError, FileNotFoundError):
-            continue  # replaced while read
+            done[os.fspath(run)] = _checkpoint.load(run)["completed_trials"]
+        except FileNotFoundError:
+            continue
     return done
-
-
-def _max_completed(out: Path, n_trials: int) -> int:
-    running = [d for d in _completed(out).values() if d < n_trials]
-    return max(running, default=0)
 
 
 def _processes() -> dict[int, tuple[int, str]]:

@@ -238,14 +238,13 @@ def run_one(config: Config, point_dir: Path) -> tuple[SeedSummary, int | None]:
     trained from the start. Returns its summary and the trials completed before (None: none, a
     fresh start). A Ray task (top level, so workers import it)."""
     run_dir = point_dir / f"seed-{config.trial.seed}"
-    checkpoint = run_dir / _checkpoint.FILE_NAME
     before = None
-    if checkpoint.is_file():
-        with open(checkpoint, encoding="utf-8") as file:
-            before = int(json.load(file)["completed_trials"])
-    elif run_dir.exists():
-        # Killed between making the directory and its first checkpoint: no trial to keep.
-        shutil.rmtree(run_dir)
+    try:
+        before = int(_checkpoint.load(run_dir)["completed_trials"])
+    except FileNotFoundError:
+        if run_dir.exists():
+            # Killed between making the directory and its first checkpoint: no trial to keep.
+            shutil.rmtree(run_dir)
     summary = train_seed(config, point_dir, resume=before is not None)
     with atomic_open(run_dir / SEED_SUMMARY_NAME, "w") as file:
         json.dump(summary.to_dict(), file, indent=2)
