@@ -113,6 +113,14 @@ def test_the_points_are_the_product_of_the_axes_in_order():
     assert all(p.config.trial == short_config().trial for p in points)
 
 
+def test_a_walker_key_with_dots_is_one_key_of_the_walker_table():
+    """``walker.plant.foot_radius_m`` was first set as a nested table ``plant`` of the walker,
+    which the walker refuses: its keys are flat, and the plant's hold dots themselves."""
+    (point,) = grid_points(short_config(), [parse_axis("walker.plant.foot_radius_m=0.03")])
+    assert point.config.walker["plant.foot_radius_m"] == 0.03
+    assert "plant" not in point.config.walker
+
+
 def test_a_bad_setting_fails_before_anything_runs(tmp_path):
     with pytest.raises(ValueError, match="learner.nope"):
         sweep(short_config(), [parse_axis("learner.nope=1")], SEEDS, tmp_path / "a")

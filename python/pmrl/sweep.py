@@ -41,7 +41,6 @@ from typing import Any
 
 from pmrl import _checkpoint
 from pmrl._core import Walker
-from pmrl._fields import ConfigError
 from pmrl.config import Config
 from pmrl.report._files import atomic_open, write_csv
 from pmrl.reproduce import SeedSummary, _write_summary, train_seed
@@ -261,15 +260,12 @@ def _scalar(text: str) -> Any:
 
 
 def _with_settings(config: Config, settings: dict[str, Any]) -> Config:
+    """``config`` with each ``section.field`` set. The walker's keys are flat and may hold dots
+    themselves (``walker.plant.foot_radius_m`` is the walker key ``plant.foot_radius_m``)."""
     data = config.to_dict()
     for key, value in settings.items():
-        *parents, leaf = key.split(".")
-        table = data
-        for depth, part in enumerate(parents):
-            table = table.setdefault(part, {})
-            if not isinstance(table, dict):
-                raise ConfigError(".".join(parents[: depth + 1]), table, "a table of settings")
-        table[leaf] = value
+        section, field = key.split(".", 1)
+        data[section][field] = value
     return Config.from_dict(data)
 
 
