@@ -9,12 +9,12 @@ cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --quiet -- -D warnings
 cargo test --workspace --exclude pmrl_py --quiet
 
-echo "== build and install the package with its test extras"
+echo "== build and install the package with its test extras (and Ray, for the sweep tests)"
 python3 -m pip install --quiet --upgrade pip
 # The gym extra (Gymnasium, cma) always; the baselines extra (stable-baselines3 and torch, about
 # 5 GB, 12 min to install here) only with PMRL_TEST_BASELINES=1, else its tests are skipped.
-extras="test,gym"
-if [ "${PMRL_TEST_BASELINES:-0}" = "1" ]; then extras="test,baselines"; fi
+extras="test,gym,ray"
+if [ "${PMRL_TEST_BASELINES:-0}" = "1" ]; then extras="test,baselines,ray"; fi
 python3 -m pip install --quiet ".[$extras]"
 
 echo "== ruff / stubtest"

@@ -23,6 +23,7 @@ from pmrl._command import (
 )
 from pmrl._fields import field_help
 from pmrl.cli_report import REPORT_COMMANDS, add_report_parsers
+from pmrl.cli_sweep import add_engine_options, add_sweep_parser, run_sweep_command
 from pmrl.config import PRESETS, Config, TrialConfig, load_config
 from pmrl.hardware.cli_robot_train import add_robot_train_parser
 from pmrl.hardware.cli_sim_robot import add_sim_robot_parser, run_sim_robot_command
@@ -73,6 +74,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_sim_robot_parser(commands)
     add_robot_train_parser(commands)
     add_report_parsers(commands)
+    add_sweep_parser(commands)
+    add_engine_options(reproduce)
     return parser
 
 
@@ -94,6 +97,8 @@ def _setup(args: argparse.Namespace) -> Body | int:
         return int(args.run(args))
     if args.command == "sim-robot":
         return lambda: _sim_robot(args)
+    if args.command == "sweep":
+        return run_sweep_command(args)
     return _reproduce(args)
 
 
@@ -171,7 +176,10 @@ def _reproduce(args: argparse.Namespace) -> Body:
         print(f"seed {summary.seed} done in {summary.wall_s:.1f} s", file=sys.stderr, flush=True)
 
     def body() -> int:
-        summaries = reproduce(config, seeds, out, jobs=args.jobs, on_done=done)
+        summaries = reproduce(
+            config, seeds, out, jobs=args.jobs, on_done=done, engine=args.engine,
+            address=args.address,
+        )
         _print_summaries(summaries, config)
         print(f"summary: {out}/{SUMMARY_JSON}")
         print(f"curves: {out}/curves.png")
