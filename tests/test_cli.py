@@ -61,8 +61,8 @@ def test_train_writes_a_run_and_ends_with_the_curve_and_a_verdict(tmp_path, caps
     assert lines[-2] == f"learning curve: {run_dir / 'learning_curve.png'}"
     assert (run_dir / "learning_curve.png").is_file()
     assert re.fullmatch(
-        r"(walked 2 s first at trial \d|no 2 s walk in 2 trials); "
-        r"the final greedy policy walks \d+\.\d s",
+        r"(walked 2 s at ≥ 0\.15 m/s first at trial \d|no 2 s walk at ≥ 0\.15 m/s in 2 trials); "
+        r"the final greedy policy walks \d+\.\d s, -?\d+\.\d\d m \((no )?success\)",
         lines[-1],
     ), lines[-1]
     config_written = load_config("sim", run_dir / "config.toml")
@@ -327,4 +327,4 @@ def test_robot_train_with_stdin_at_eof_is_one_line(tmp_path):
     assert "Traceback" not in result.stderr
     # Before it, the hardware walker logs that it stopped the robot (one line of its own).
     line = result.stderr.splitlines()[-1]
-    assert line.startswith("pmrl robot-train: ") and "stdin" in line, line
+    assert line.startswith("pmrl robot-train: ") and "standard input closed" in line, line

@@ -101,10 +101,11 @@ def test_cli_evaluate_prints_the_table(run_dir: Path, tmp_path: Path, capsys) ->
     ],
 )
 def test_cli_evaluate_bad_options_exit_with_a_message(
-    run_dir: Path, args: list[str], message: str
+    run_dir: Path, args: list[str], message: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    with pytest.raises(SystemExit, match=message):
-        main(["evaluate", str(run_dir), *args])
+    assert main(["evaluate", str(run_dir), *args]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert message in line
 
 
 def test_robustness_sweeps_both_policies_into_a_csv_and_a_figure(

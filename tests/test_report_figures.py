@@ -171,15 +171,18 @@ def test_gif_has_the_expected_frames_and_plays_in_real_time(run_dir: Path, tmp_p
     assert path.stat().st_size < 2_000_000
 
 
-def test_animate_cli_and_bad_arguments(run_dir: Path, tmp_path: Path) -> None:
+def test_animate_cli_and_bad_arguments(
+    run_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "trial.gif"
     assert main(["animate", str(run_dir), "--trial", "1", "--out", str(out)]) == 0
     with Image.open(out) as gif:
         assert gif.n_frames > 10
-    with pytest.raises(SystemExit, match="expected greedy or a trial number"):
-        main(["animate", str(run_dir), "--trial", "last"])
-    with pytest.raises(SystemExit, match="trial = 99"):
-        main(["animate", str(run_dir), "--trial", "99"])
+    capsys.readouterr()
+    for trial, message in (("last", "expected greedy or a trial number"), ("99", "trial = 99")):
+        assert main(["animate", str(run_dir), "--trial", trial]) == 2
+        (line,) = capsys.readouterr().err.strip().splitlines()
+        assert message in line
     with pytest.raises(ValueError, match="fps = 7"):
         animate([(load_run(run_dir).walk(), "x")], tmp_path / "x.gif", fps=7)
 

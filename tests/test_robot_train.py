@@ -123,8 +123,8 @@ def test_stdin_at_eof_at_the_operator_prompt_ends_in_one_line(tmp_path):
              "--out", str(tmp_path)],
             stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=120,
         )
-    assert result.returncode == 1 and "Traceback" not in result.stderr
-    assert result.stderr.splitlines() == [
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert result.stderr.splitlines()[-1:] == [
         "pmrl robot-train: standard input closed at the operator prompt: run from a terminal, "
         "or reset by the robot's RESET with --auto-reset"
     ]

@@ -189,22 +189,26 @@ def _reproduce(args: argparse.Namespace) -> Body:
 
 
 def _print_summaries(summaries: Sequence[Any], config: Config) -> None:
-    print(f"{'seed':>4} {'first success':>13} {'final walk [s]':>14} "
-          f"{'V':>5} {'A':>5} {'f1':>5} {'f2':>5} {'wall [s]':>8}")
+    print(f"{'seed':>4} {'first success':>13} {'stable':>6} {'last20':>6} {'final [m]':>9} "
+          f"{'robust':>6} {'V':>5} {'A':>5} {'f1':>5} {'f2':>5} {'wall [s]':>8}")
     for s in summaries:
         first = "-" if s.first_success_trial is None else str(s.first_success_trial)
-        walk = "-" if s.final_walk_s is None else f"{s.final_walk_s:.1f}"
+        stable = "-" if s.trials_to_stable is None else str(s.trials_to_stable)
+        last20 = "-" if s.last20_return is None else f"{s.last20_return:.2f}"
+        walk = "-" if s.final_distance_m is None else f"{s.final_distance_m:.2f}"
         counts = s.rf_counts
         print(
-            f"{s.seed:>4} {first:>13} {walk:>14} {counts['value']:>5} {counts['policy']:>5} "
-            f"{counts['map1']:>5} {counts['map2']:>5} {s.wall_s:>8.1f}"
+            f"{s.seed:>4} {first:>13} {stable:>6} {last20:>6} {walk:>9} {s.robust_walks:>6} "
+            f"{counts['value']:>5} {counts['policy']:>5} {counts['map1']:>5} {counts['map2']:>5} "
+            f"{s.wall_s:>8.1f}"
         )
     n = len(summaries)
     walked = sum(s.first_success_trial is not None for s in summaries)
     final = sum(s.final_success for s in summaries)
+    speed = config.trial.min_speed_m_s
     print(
-        f"{walked}/{n} seeds had a successful trial within {config.trial.n_trials} trials; "
-        f"the final greedy policy of {final}/{n} walks to the limit"
+        f"{walked}/{n} seeds had a successful trial (no fall, ≥ {speed:g} m/s) within "
+        f"{config.trial.n_trials} trials; the final greedy policy of {final}/{n} succeeds"
     )
 
 

@@ -315,7 +315,7 @@ def _write_table(out: Path, grid: Sequence[GridAxis], rows: Sequence[SweepRow]) 
     flat = [_flattened(row) for row in data]
     header = list(dict.fromkeys(key for row in flat for key in row))
     write_csv(out / TABLE_CSV, header, ([row.get(k, "") for k in header] for row in flat))
-    from pmrl.report import sweep_figure  # matplotlib: imported only to draw
+    from pmrl.report.sweep_figure import sweep_figure  # matplotlib: imported only to draw
 
     # One axis: its values on the x axis, named once below it; several: the points' names.
     single = len(grid) == 1

@@ -30,7 +30,6 @@ _EXPORTS = {
     "evaluate": "pmrl.report.evaluation",
     "robustness": "pmrl.report.sweep",
     "animate": "pmrl.report.animation",
-    "sweep_figure": "pmrl.report.sweep_figure",
 }
 
 __all__ = sorted(_EXPORTS)
