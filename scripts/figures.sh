@@ -30,8 +30,8 @@ pmrl train --preset robot --seed 0 --out "$RUNS" --run-name robot-seed0
 pmrl report "$RUNS/robot-seed0" --out "$IMAGES/robot"
 pmrl robustness "$RUNS/robot-seed0" --out "$IMAGES/robot"
 
-echo "== pmrl reproduce --preset sim --seeds $SEEDS (multi-seed figures)"
-pmrl reproduce --preset sim --seeds "$SEEDS" --out "$RUNS/reproduce-sim"
+echo "== pmrl reproduce --preset sim --seed 20 --seeds $SEEDS (multi-seed figures: held-out seeds 20 on)"
+pmrl reproduce --preset sim --seed 20 --seeds "$SEEDS" --out "$RUNS/reproduce-sim"
 cp "$RUNS/reproduce-sim/curves.png" "$IMAGES/reproduce_sim.png"
 cp "$RUNS/reproduce-sim/summary.csv" "$IMAGES/reproduce_sim_summary.csv"
 python3 -c 'import sys; from pmrl.report import multi_seed_figures; multi_seed_figures(sys.argv[1], sys.argv[2])' \

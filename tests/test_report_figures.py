@@ -28,7 +28,7 @@ from pmrl.run import load_run
 FIGURES = {
     "fig3_pattern": PATTERN_COLUMNS,
     "fig4_stick_figures": STICK_COLUMNS,
-    "fig5_learning_curve": ["trial", "return", "moving_average"],
+    "fig5_learning_curve": ["trial", "return", "moving_average", "greedy_return"],
     "fig6_value_function": ["d_m", "d_dot_m_per_s", "value"],
     "fig7_phase_portrait": PHASE_COLUMNS,
     "receptive_fields": fields_columns(2),

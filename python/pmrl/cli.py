@@ -63,7 +63,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_config_options(reproduce, trials_default_help="the preset's")
     reproduce.add_argument(
-        "--seeds", type=integer(1), default=10, help="number of seeds (0, 1, ...)"
+        "--seeds", type=integer(1), default=10, help="number of seeds (--seed, --seed + 1, ...)"
+    )
+    reproduce.add_argument(
+        "--seed", type=integer(0), help="first seed (default: the config's, 0 for a preset)"
     )
     reproduce.add_argument(
         "--out", help="output directory (default: runs/reproduce-<preset>-<time>)"
@@ -167,7 +170,7 @@ def _train(args: argparse.Namespace) -> Body:
 def _reproduce(args: argparse.Namespace) -> Body:
     from pmrl.reproduce import SUMMARY_JSON, reproduce
 
-    config = _config(args, None)
+    config = _config(args, args.seed)
     _walker(config)
     out = args.out or f"runs/reproduce-{args.preset}-{_stamp()}"
     seeds = list(range(config.trial.seed, config.trial.seed + args.seeds))

@@ -493,7 +493,10 @@ def _write_figures(run_dir: Path, learner: PoincareLearner) -> None:
     from pmrl.report import learning_curve, value_function
 
     title = f"Learning curve ({run_dir.name})"
-    learning_curve(run_dir / TRIALS_NAME, run_dir / CURVE_NAME, title=title)
+    learning_curve(
+        run_dir / TRIALS_NAME, run_dir / CURVE_NAME, title=title,
+        greedy=run_dir / EVALUATIONS_NAME,
+    )
     value_function(learner, run_dir / VALUE_NAME)
 
 

@@ -75,26 +75,52 @@ def learning_curve(
     *,
     window: int = MOVING_AVERAGE_TRIALS,
     title: str = "Learning curve",
+    greedy: str | os.PathLike[str] | None = None,
 ) -> ReportFiles:
-    """Plot accumulated reward per trial and its ``window``-trial moving average (Fig. 5).
+    """Plot accumulated reward per trial and its ``window``-trial moving average (Fig. 5), and
+    with ``greedy`` (a run's ``evaluations.csv``) the greedy policy's return (σ = 0, no
+    learning) at each evaluated trial, which tells an improving policy from falling noise.
 
-    Writes ``out_png`` and, beside it, a CSV of the same stem with columns ``trial``, ``return``
-    and ``moving_average``. Returns both paths.
+    Writes ``out_png`` and, beside it, a CSV of the same stem with columns ``trial``, ``return``,
+    ``moving_average`` and ``greedy_return`` (empty where no greedy trial was run). Returns both
+    paths.
     """
     trials, returns = read_curve(curve)
     smoothed = moving_average(returns, window)
+    greedy_by_trial = _greedy_returns(greedy)
     out_png = Path(out_png)
     figure = Figure(figsize=(7.0, 4.0), layout="constrained")
     axes = figure.add_subplot()
-    axes.plot(trials, returns, color="0.7", linewidth=0.8, marker=".", markersize=3, label="trial")
+    axes.plot(
+        trials, returns, color="0.7", linewidth=0.8, marker=".", markersize=3,
+        label="exploratory trial",
+    )
     axes.plot(trials, smoothed, color="C0", linewidth=2.0, label=f"{window}-trial moving average")
+    if greedy_by_trial:
+        axes.plot(
+            list(greedy_by_trial), list(greedy_by_trial.values()), color="C1", linewidth=1.2,
+            marker="o", markersize=3, label="greedy policy (σ = 0)",
+        )
     _label(axes, title)
     csv_path = write_csv(
         out_png.with_suffix(".csv"),
-        ["trial", "return", "moving_average"],
-        zip(trials.tolist(), returns.tolist(), smoothed.tolist(), strict=True),
+        ["trial", "return", "moving_average", "greedy_return"],
+        (
+            [trial, value, average, greedy_by_trial.get(trial, "")]
+            for trial, value, average in zip(
+                trials.tolist(), returns.tolist(), smoothed.tolist(), strict=True
+            )
+        ),
     )
     return ReportFiles(save_png(figure, out_png), csv_path)
+
+
+def _greedy_returns(evaluations: str | os.PathLike[str] | None) -> dict[int, float]:
+    """Greedy return per evaluated trial from an ``evaluations.csv`` (none without one)."""
+    if evaluations is None or not Path(evaluations).is_file():
+        return {}
+    with open(evaluations, newline="") as file:
+        return {int(row["trial"]): float(row["trial_return"]) for row in csv.DictReader(file)}
 
 
 def multi_seed_curves(

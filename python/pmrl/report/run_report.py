@@ -26,7 +26,7 @@ from pmrl.report.pattern_figure import pattern_figure, walker_pattern
 from pmrl.report.value_map import value_function
 from pmrl.report.walk_figures import phase_portrait, stick_figures
 from pmrl.run import Run, load_run
-from pmrl.trainer import TRIALS_NAME
+from pmrl.trainer import EVALUATIONS_NAME, TRIALS_NAME
 
 REPORT_DIR = "report"
 """Default folder of the figures inside the run directory."""
@@ -64,7 +64,8 @@ def report(
     )
     curve = "fig11_learning_curve" if robot else "fig5_learning_curve"
     files[curve] = learning_curve(
-        run.run_dir / TRIALS_NAME, out / f"{curve}.png", title=f"Learning curve ({name})"
+        run.run_dir / TRIALS_NAME, out / f"{curve}.png", title=f"Learning curve ({name})",
+        greedy=run.run_dir / EVALUATIONS_NAME,
     )
     value = "fig12_value_function" if robot else "fig6_value_function"
     files[value] = value_function(
