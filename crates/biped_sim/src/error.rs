@@ -27,6 +27,27 @@ pub enum Error {
         /// What went wrong.
         detail: String,
     },
+    /// A step would leave the physical range of the robot (a joint or the hip faster than the
+    /// plant's documented bound): the torques or parameters are beyond anything the robot can
+    /// do, and the simulation would diverge. The state is left at the last valid step; call
+    /// `reset` or `set_state` to continue.
+    #[error(
+        "simulation diverged at t = {time_s} s: {quantity} of {value} exceeds the physical bound \
+         {bound} (torques or parameters beyond the robot's); call reset or set_state"
+    )]
+    PhysicalBoundExceeded {
+        /// Simulated time of the refused step, s.
+        time_s: f64,
+        /// What was too large (`"knee_L speed"`, `"hip speed"`).
+        quantity: String,
+        /// Its value, with unit.
+        value: String,
+        /// The parameter that bounds it, with its value.
+        bound: String,
+    },
+    /// A long call was stopped by its interrupt hook (in Python: Ctrl-C or another signal).
+    #[error("interrupted")]
+    Interrupted,
     /// A controller did not produce the gait it was run for (the state-machine recording fell
     /// or did not complete its strides).
     #[error("gait failed: {0}")]

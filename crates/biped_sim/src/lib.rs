@@ -12,6 +12,7 @@
 pub mod controller;
 pub mod error;
 pub mod gait;
+pub mod interrupt;
 pub mod minjerk;
 pub mod modulation;
 pub mod oscillator;
@@ -26,6 +27,7 @@ pub mod walker;
 pub use controller::{ControllerParams, ControllerSnapshot, SectionCrossing, WalkingController};
 pub use error::{Error, Result};
 pub use gait::{Leg, Section};
+pub use interrupt::Interrupt;
 pub use minjerk::{detect_via_points, Boundary, MinJerk, ViaPoints};
 pub use modulation::Action;
 pub use oscillator::OscillatorParams;

@@ -10,7 +10,8 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 
 use crate::convert::to_array;
-use crate::errors::{invalid, sim_error};
+use crate::convert::{derivative_order, Real};
+use crate::errors::{invalid, py_err};
 use crate::pattern::{desired_array, NominalPattern};
 
 /// The plant-agnostic walking controller: phase oscillator with touchdown reset, the
@@ -108,20 +109,28 @@ pub(crate) fn sensor_reading(
 #[pymethods]
 impl WalkingController {
     #[new]
-    #[pyo3(signature = (pattern=None, *, period=0.9, reset_phase=0.7, position_gain=4.0, stance_knee_position_gain=9.0, velocity_gain=0.1, torque_limit=None, initial_phase=None, initial_stance="left", min_swing=0.15))]
+    #[pyo3(signature = (pattern=None, *, period=Real(0.9), reset_phase=Real(0.7), position_gain=Real(4.0), stance_knee_position_gain=Real(9.0), velocity_gain=Real(0.1), torque_limit=None, initial_phase=None, initial_stance="left", min_swing=Real(0.15)), text_signature = "(pattern=None, *, period=0.9, reset_phase=0.7, position_gain=4.0, stance_knee_position_gain=9.0, velocity_gain=0.1, torque_limit=None, initial_phase=None, initial_stance='left', min_swing=0.15)")]
     #[allow(clippy::too_many_arguments)] // mirrors the Python keyword arguments
     fn new(
         pattern: Option<&NominalPattern>,
-        period: f64,
-        reset_phase: f64,
-        position_gain: f64,
-        stance_knee_position_gain: f64,
-        velocity_gain: f64,
-        torque_limit: Option<f64>,
-        initial_phase: Option<f64>,
+        period: Real,
+        reset_phase: Real,
+        position_gain: Real,
+        stance_knee_position_gain: Real,
+        velocity_gain: Real,
+        torque_limit: Option<Real>,
+        initial_phase: Option<Real>,
         initial_stance: &str,
-        min_swing: f64,
+        min_swing: Real,
     ) -> PyResult<Self> {
+        let period = period.0;
+        let reset_phase = reset_phase.0;
+        let position_gain = position_gain.0;
+        let stance_knee_position_gain = stance_knee_position_gain.0;
+        let velocity_gain = velocity_gain.0;
+        let min_swing = min_swing.0;
+        let torque_limit = torque_limit.map(|v| v.0);
+        let initial_phase = initial_phase.map(|v| v.0);
         if !(period.is_finite() && period > 0.0) {
             return Err(invalid("period", period, "a finite gait period > 0 s"));
         }
@@ -143,9 +152,9 @@ impl WalkingController {
         let pattern = match pattern {
             Some(p) => p.inner.clone(),
             None => biped_sim::NominalPattern::human(biped_sim::pattern::HUMAN_AMPLITUDE_SCALE)
-                .map_err(sim_error)?,
+                .map_err(py_err)?,
         };
-        let inner = CoreController::new(pattern, params).map_err(sim_error)?;
+        let inner = CoreController::new(pattern, params).map_err(py_err)?;
         Ok(Self { inner })
     }
 
@@ -159,40 +168,44 @@ impl WalkingController {
     fn tick<'py>(
         &mut self,
         py: Python<'py>,
-        time: f64,
+        time: Real,
         joint_angles: &Bound<'py, PyAny>,
         joint_velocities: &Bound<'py, PyAny>,
         foot_contact: &Bound<'py, PyAny>,
         hip_position: &Bound<'py, PyAny>,
         hip_velocity: &Bound<'py, PyAny>,
-        dt: f64,
+        dt: Real,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let time = time.0;
+        let dt = dt.0;
         let reading = sensor_reading(
             py,
             time,
             [joint_angles, joint_velocities, hip_position, hip_velocity],
             foot_contact,
         )?;
-        let torques = self.inner.tick(&reading, dt).map_err(sim_error)?;
+        let torques = self.inner.tick(&reading, dt).map_err(py_err)?;
         Ok(to_numpy(py, torques))
     }
 
     /// Shifts the selected via-points of the current half cycle's swing leg by ``hip`` and
     /// ``knee`` rad (eq. 1-2; right leg in φ ∈ [π/2, 3π/2), left otherwise) until the next
     /// section, continuously in position, velocity and acceleration.
-    fn set_action(&mut self, hip: f64, knee: f64) -> PyResult<()> {
+    fn set_action(&mut self, hip: Real, knee: f64) -> PyResult<()> {
+        let hip = hip.0;
         self.inner
             .set_action(Action {
                 hip_rad: hip,
                 knee_rad: knee,
             })
-            .map_err(sim_error)
+            .map_err(py_err)
     }
 
     /// Back to the initial state, or to ``phase`` (rad, [0, 2π)) with ``stance`` ("left" or
     /// "right") as the stance leg: no action, no section crossed, both feet counted in contact.
     #[pyo3(signature = (phase=None, stance=None))]
-    fn reset(&mut self, phase: Option<f64>, stance: Option<&str>) -> PyResult<()> {
+    fn reset(&mut self, phase: Option<Real>, stance: Option<&str>) -> PyResult<()> {
+        let phase = phase.map(|v| v.0);
         let params = *self.inner.params();
         let stance = match stance {
             Some(name) => leg(name, "stance")?,
@@ -200,19 +213,20 @@ impl WalkingController {
         };
         self.inner
             .reset_to(phase.unwrap_or(params.initial_phase_rad), stance)
-            .map_err(sim_error)
+            .map_err(py_err)
     }
 
     /// Desired angles (rad, ``[hip_L, knee_L, hip_R, knee_R]``) at gait phase ``phase`` (rad)
     /// under the current action; ``deriv`` > 0 gives phase derivatives (× ω^deriv for time).
-    #[pyo3(signature = (phase, deriv=0))]
+    #[pyo3(signature = (phase, deriv=None), text_signature = "(self, phase, deriv=0)")]
     fn desired<'py>(
         &self,
         py: Python<'py>,
         phase: &Bound<'py, PyAny>,
-        deriv: usize,
+        deriv: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        desired_array(py, phase, deriv, |p| self.inner.desired(p, deriv))
+        let deriv = derivative_order(deriv)?;
+        desired_array(py, phase, |p| self.inner.desired(p, deriv))
     }
 
     /// Gait phase φ, rad, in [0, 2π).

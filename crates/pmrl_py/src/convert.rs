@@ -5,8 +5,10 @@
 //! that NaN and inf never reach the core crates.
 
 use numpy::{PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyOverflowError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
+use pyo3::types::PyBool;
 
 use crate::errors::invalid;
 
@@ -56,4 +58,69 @@ fn asarray_float64(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
                 .unbind())
         })
         .map(|f| f.bind(py))
+}
+
+/// A float argument. Python ints too large for a float raise `OverflowError` in plain `f64`
+/// extraction; this raises `ValueError` naming the value instead (a non-number stays a
+/// `TypeError`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Real(pub f64);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Real {
+    type Error = PyErr;
+
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        obj.extract::<f64>().map(Real).map_err(|err| {
+            if err.is_instance_of::<PyOverflowError>(obj.py()) {
+                invalid(
+                    "argument",
+                    obj.repr().map_or_else(|_| "?".into(), |r| r.to_string()),
+                    "a number representable as a float",
+                )
+            } else {
+                err
+            }
+        })
+    }
+}
+
+/// A non-negative Python integer (or anything with `__index__`, as numpy integers) of at most
+/// `max`, named `name`: `TypeError` for a non-integer (a bool included), `ValueError` for a
+/// negative or too large one, never `OverflowError`.
+pub(crate) fn index(obj: &Bound<'_, PyAny>, name: &str, max: u64) -> PyResult<u64> {
+    let expected = format!("an integer in 0..={max}");
+    if obj.is_instance_of::<PyBool>() {
+        return Err(PyTypeError::new_err(format!(
+            "invalid {name}: got {obj}, expected {expected} (not a bool)"
+        )));
+    }
+    let value = obj.extract::<u64>().map_err(|err| {
+        if err.is_instance_of::<PyOverflowError>(obj.py()) {
+            invalid(name, obj, &expected)
+        } else {
+            PyTypeError::new_err(format!(
+                "invalid {name}: got {} of type {}, expected {expected}",
+                obj.repr().map_or_else(|_| "?".into(), |r| r.to_string()),
+                obj.get_type()
+                    .name()
+                    .map_or_else(|_| "?".into(), |n| n.to_string())
+            ))
+        }
+    })?;
+    if value > max {
+        return Err(invalid(name, value, &expected));
+    }
+    Ok(value)
+}
+
+/// Highest derivative order of the pattern and minimum-jerk evaluations (crackle; higher ones
+/// are zero).
+const MAX_DERIVATIVE: u64 = 5;
+
+/// The `deriv` argument of the pattern and minimum-jerk evaluations: 0 (position, also when
+/// omitted) to [`MAX_DERIVATIVE`].
+pub(crate) fn derivative_order(obj: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
+    obj.map_or(Ok(0), |obj| {
+        index(obj, "deriv", MAX_DERIVATIVE).map(|order| order as usize)
+    })
 }

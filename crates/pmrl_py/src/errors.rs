@@ -1,29 +1,56 @@
-//! The one place where core-crate errors become Python exceptions.
+//! The one place where core-crate errors become Python exceptions: [`CoreError`], converted by
+//! its `From<CoreError> for PyErr` (as polars' `PyPolarsErr`).
 //!
-//! Invalid input becomes `ValueError` (the message names the argument, the value and what was
-//! expected); a failure of a computation that was given valid input becomes `RuntimeError`.
+//! A bad value, whether rejected at once or only found when the simulation it drives leaves
+//! the robot's physical range, becomes `ValueError` (the message names the argument, the value
+//! and what was expected); unreadable model bytes too. A call in the wrong state (an option
+//! after the trial ended) and a gait the state machine could not walk become `RuntimeError`, a
+//! failed file operation `OSError`. An interrupted call re-raises the Python exception that
+//! interrupted it (see [`crate::signals`]).
 
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::PyErr;
 
-/// Converts a `biped_sim` error into the matching Python exception.
-pub(crate) fn sim_error(err: biped_sim::Error) -> PyErr {
-    match err {
-        biped_sim::Error::InvalidParameter { .. } => PyValueError::new_err(err.to_string()),
-        other => pyo3::exceptions::PyRuntimeError::new_err(other.to_string()),
+/// An error of a core crate, on its way to Python.
+#[derive(Debug)]
+pub(crate) enum CoreError {
+    /// From `biped_sim`.
+    Sim(biped_sim::Error),
+    /// From `rfwr`.
+    Rfwr(::rfwr::Error),
+}
+
+impl From<biped_sim::Error> for CoreError {
+    fn from(err: biped_sim::Error) -> Self {
+        CoreError::Sim(err)
     }
 }
 
-/// Converts an `rfwr` error into the matching Python exception: invalid input and unreadable
-/// model bytes become `ValueError`, a failed file operation `OSError`.
-pub(crate) fn rfwr_error(err: ::rfwr::Error) -> PyErr {
-    match err {
-        ::rfwr::Error::InvalidParameter { .. }
-        | ::rfwr::Error::Format { .. }
-        | ::rfwr::Error::UnsupportedVersion { .. } => PyValueError::new_err(err.to_string()),
-        ::rfwr::Error::Io { .. } => pyo3::exceptions::PyOSError::new_err(err.to_string()),
-        other => pyo3::exceptions::PyRuntimeError::new_err(other.to_string()),
+impl From<::rfwr::Error> for CoreError {
+    fn from(err: ::rfwr::Error) -> Self {
+        CoreError::Rfwr(err)
     }
+}
+
+impl From<CoreError> for PyErr {
+    fn from(err: CoreError) -> PyErr {
+        use biped_sim::Error as Sim;
+        use rfwr::Error as Rfwr;
+        match err {
+            CoreError::Sim(err @ (Sim::TrialOver(_) | Sim::GaitFailed(_))) => {
+                PyRuntimeError::new_err(err.to_string())
+            }
+            CoreError::Sim(Sim::Interrupted) => PyKeyboardInterrupt::new_err("interrupted"),
+            CoreError::Sim(other) => PyValueError::new_err(other.to_string()),
+            CoreError::Rfwr(err @ Rfwr::Io { .. }) => PyOSError::new_err(err.to_string()),
+            CoreError::Rfwr(other) => PyValueError::new_err(other.to_string()),
+        }
+    }
+}
+
+/// Any core error as its Python exception (for `map_err`).
+pub(crate) fn py_err(err: impl Into<CoreError>) -> PyErr {
+    PyErr::from(err.into())
 }
 
 /// Builds a `ValueError` in the project's message format for a value rejected at the boundary.

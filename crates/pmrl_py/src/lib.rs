@@ -10,6 +10,7 @@ mod minjerk;
 mod pattern;
 mod plant;
 mod rfwr;
+mod signals;
 mod state_machine;
 mod walker;
 

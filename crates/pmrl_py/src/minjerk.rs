@@ -6,13 +6,11 @@ use pyo3::prelude::*;
 use pyo3::types::PyFloat;
 
 use crate::convert::to_array;
-use crate::errors::{invalid, sim_error};
+use crate::convert::{derivative_order, Real};
+use crate::errors::{invalid, py_err};
 
 /// Via-points as two float arrays: `(times or phases, values)`.
 pub(crate) type ViaArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
-
-/// Highest derivative order accepted by `MinJerk.__call__` (crackle; higher ones are zero).
-const MAX_DERIVATIVE: usize = 5;
 
 /// A minimum-jerk trajectory through via-points: the piecewise quintic that minimises the
 /// jerk integral, continuous up to the 4th derivative at interior via-points.
@@ -38,26 +36,28 @@ impl MinJerk {
         py: Python<'_>,
         times: &Bound<'_, PyAny>,
         values: &Bound<'_, PyAny>,
-        period: Option<f64>,
+        period: Option<Real>,
     ) -> PyResult<Self> {
+        let period = period.map(|v| v.0);
         let times = vector(py, times, "times")?;
         let values = vector(py, values, "values")?;
         let inner = match period {
             Some(period) => CoreMinJerk::periodic(&times, &values, period),
             None => CoreMinJerk::rest_to_rest(&times, &values),
         }
-        .map_err(sim_error)?;
+        .map_err(py_err)?;
         Ok(Self { inner })
     }
 
-    #[pyo3(signature = (t, deriv=0))]
+    #[pyo3(signature = (t, deriv=None))]
     fn __call__<'py>(
         &self,
         py: Python<'py>,
         t: &Bound<'py, PyAny>,
-        deriv: usize,
+        deriv: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        evaluate(py, t, deriv, |time| self.inner.derivative(time, deriv))
+        let deriv = derivative_order(deriv)?;
+        evaluate(py, t, |time| self.inner.derivative(time, deriv))
     }
 
     /// Via-point times, as given.
@@ -97,20 +97,12 @@ impl MinJerk {
 }
 
 /// Evaluates `f` at a scalar (returning a float) or at every element of an array-like
-/// (returning an array of the same shape), after checking `deriv`.
+/// (returning an array of the same shape).
 pub(crate) fn evaluate<'py>(
     py: Python<'py>,
     t: &Bound<'py, PyAny>,
-    deriv: usize,
     f: impl Fn(f64) -> f64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    if deriv > MAX_DERIVATIVE {
-        return Err(invalid(
-            "deriv",
-            deriv,
-            "a derivative order from 0 (position) to 5",
-        ));
-    }
     if let Ok(scalar) = t.extract::<f64>() {
         if !scalar.is_finite() {
             return Err(invalid("t", scalar, "finite values (no NaN or inf)"));
@@ -146,14 +138,14 @@ fn detect_via_points<'py>(
     py: Python<'py>,
     t: &Bound<'py, PyAny>,
     y: &Bound<'py, PyAny>,
-    tol: f64,
-    period: Option<f64>,
+    tol: Real,
+    period: Option<Real>,
 ) -> PyResult<ViaArrays<'py>> {
+    let tol = tol.0;
+    let period = period.map(|v| v.0);
     let t = vector(py, t, "t")?;
     let y = vector(py, y, "y")?;
-    let via = py
-        .detach(|| detect(&t, &y, tol, period))
-        .map_err(sim_error)?;
+    let via = py.detach(|| detect(&t, &y, tol, period)).map_err(py_err)?;
     Ok((
         PyArray1::from_vec(py, via.times),
         PyArray1::from_vec(py, via.values),

@@ -9,7 +9,8 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 
 use crate::convert::to_array;
-use crate::errors::{invalid, sim_error};
+use crate::convert::{derivative_order, Real};
+use crate::errors::{invalid, py_err};
 use crate::minjerk::{vector, MinJerk, ViaArrays};
 
 /// The nominal walking pattern: periodic minimum-jerk hip and knee trajectories (rad) over
@@ -49,15 +50,16 @@ impl NominalPattern {
     /// scaled by ``scale`` (paper: 0.7), via-points detected within ``tolerance`` rad
     /// (default 1°), default selection.
     #[staticmethod]
-    #[pyo3(signature = (scale=biped_sim::pattern::HUMAN_AMPLITUDE_SCALE, *, tolerance=DEFAULT_DETECTION_TOLERANCE_RAD))]
-    fn human(py: Python<'_>, scale: f64, tolerance: f64) -> PyResult<Self> {
+    #[pyo3(signature = (scale=Real(biped_sim::pattern::HUMAN_AMPLITUDE_SCALE), *, tolerance=Real(DEFAULT_DETECTION_TOLERANCE_RAD)))]
+    fn human(py: Python<'_>, scale: Real, tolerance: Real) -> PyResult<Self> {
+        let (scale, tolerance) = (scale.0, tolerance.0);
         let options = CsvOptions {
             tolerance_rad: tolerance,
             ..CsvOptions::human(scale)
         };
         let inner = py
             .detach(|| CorePattern::from_csv_str(biped_sim::pattern::HUMAN_GAIT_CSV, &options))
-            .map_err(sim_error)?;
+            .map_err(py_err)?;
         Ok(Self { inner })
     }
 
@@ -66,16 +68,18 @@ impl NominalPattern {
     /// angle columns ``hip_column`` and ``knee_column`` in degrees (``degrees=True``) or rad,
     /// multiplied by ``scale``; via-points detected within ``tolerance`` rad.
     #[staticmethod]
-    #[pyo3(signature = (path, *, hip_column="hip_mean", knee_column="knee_mean", degrees=true, scale=1.0, tolerance=DEFAULT_DETECTION_TOLERANCE_RAD))]
+    #[pyo3(signature = (path, *, hip_column="hip_mean", knee_column="knee_mean", degrees=true, scale=Real(1.0), tolerance=Real(DEFAULT_DETECTION_TOLERANCE_RAD)), text_signature = "(path, *, hip_column='hip_mean', knee_column='knee_mean', degrees=True, scale=1.0, tolerance=...)")]
     fn from_csv(
         py: Python<'_>,
         path: std::path::PathBuf,
         hip_column: &str,
         knee_column: &str,
         degrees: bool,
-        scale: f64,
-        tolerance: f64,
+        scale: Real,
+        tolerance: Real,
     ) -> PyResult<Self> {
+        let scale = scale.0;
+        let tolerance = tolerance.0;
         let text = std::fs::read_to_string(&path).map_err(|err| {
             invalid(
                 "path",
@@ -92,27 +96,28 @@ impl NominalPattern {
         };
         let inner = py
             .detach(|| CorePattern::from_csv_str(&text, &options))
-            .map_err(sim_error)?;
+            .map_err(py_err)?;
         Ok(Self { inner })
     }
 
     /// A pattern from one cycle of samples: ``phases`` (rad, strictly increasing in [0, 2π)),
     /// ``hip`` and ``knee`` angles (rad); via-points detected within ``tolerance`` rad.
     #[staticmethod]
-    #[pyo3(signature = (phases, hip, knee, *, tolerance=DEFAULT_DETECTION_TOLERANCE_RAD))]
+    #[pyo3(signature = (phases, hip, knee, *, tolerance=Real(DEFAULT_DETECTION_TOLERANCE_RAD)))]
     fn from_samples(
         py: Python<'_>,
         phases: &Bound<'_, PyAny>,
         hip: &Bound<'_, PyAny>,
         knee: &Bound<'_, PyAny>,
-        tolerance: f64,
+        tolerance: Real,
     ) -> PyResult<Self> {
+        let tolerance = tolerance.0;
         let phases = vector(py, phases, "phases")?;
         let hip = vector(py, hip, "hip")?;
         let knee = vector(py, knee, "knee")?;
         let inner = py
             .detach(|| CorePattern::from_samples(&phases, &hip, &knee, tolerance))
-            .map_err(sim_error)?;
+            .map_err(py_err)?;
         Ok(Self { inner })
     }
 
@@ -123,7 +128,7 @@ impl NominalPattern {
             .inner
             .clone()
             .with_selection(&hip, &knee)
-            .map_err(sim_error)?;
+            .map_err(py_err)?;
         Ok(Self { inner })
     }
 
@@ -160,8 +165,9 @@ impl NominalPattern {
         &self,
         py: Python<'py>,
         joint: &str,
-        offset: f64,
+        offset: Real,
     ) -> PyResult<ViaArrays<'py>> {
+        let offset = offset.0;
         let kind = joint_kind(joint, "joint")?;
         if !offset.is_finite() {
             return Err(invalid("offset", offset, "a finite offset in rad"));
@@ -175,14 +181,15 @@ impl NominalPattern {
     /// Nominal desired angles ``[hip_L, knee_L, hip_R, knee_R]`` (rad) at gait phase ``phase``
     /// (rad in [0, 2π), scalar or array → shape (4,) or (..., 4)); ``deriv`` > 0 gives phase
     /// derivatives (rad per rad^deriv).
-    #[pyo3(signature = (phase, deriv=0))]
+    #[pyo3(signature = (phase, deriv=None), text_signature = "(self, phase, deriv=0)")]
     fn desired<'py>(
         &self,
         py: Python<'py>,
         phase: &Bound<'py, PyAny>,
-        deriv: usize,
+        deriv: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        desired_array(py, phase, deriv, |p| self.inner.desired(p, deriv))
+        let deriv = derivative_order(deriv)?;
+        desired_array(py, phase, |p| self.inner.desired(p, deriv))
     }
 }
 
@@ -191,12 +198,8 @@ impl NominalPattern {
 pub(crate) fn desired_array<'py>(
     py: Python<'py>,
     phase: &Bound<'py, PyAny>,
-    deriv: usize,
     f: impl Fn(f64) -> [f64; 4],
 ) -> PyResult<Bound<'py, PyAny>> {
-    if deriv > 5 {
-        return Err(invalid("deriv", deriv, "a derivative order from 0 to 5"));
-    }
     let array = to_array(py, phase, "phase")?;
     if let Some(bad) = array
         .data

@@ -9,8 +9,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::controller::leg;
-use crate::convert::to_array;
-use crate::errors::{invalid, sim_error};
+use crate::convert::{to_array, Real};
+use crate::errors::{invalid, py_err};
+use crate::signals::detach_interruptible;
 
 /// Registers `BipedSim` in the native module.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -24,7 +25,7 @@ pub(crate) struct BipedSim {
 }
 
 /// Applies a dict of overrides to the defaults; unknown keys are reported together, sorted.
-fn params_from(overrides: Option<HashMap<String, f64>>) -> PyResult<BipedParams> {
+fn params_from(overrides: Option<HashMap<String, Real>>) -> PyResult<BipedParams> {
     let mut params = BipedParams::default();
     let Some(overrides) = overrides else {
         return Ok(params);
@@ -44,7 +45,7 @@ fn params_from(overrides: Option<HashMap<String, f64>>) -> PyResult<BipedParams>
         ));
     }
     for (key, value) in &overrides {
-        params.set(key, *value).map_err(sim_error)?;
+        params.set(key, value.0).map_err(py_err)?;
     }
     Ok(params)
 }
@@ -84,8 +85,8 @@ impl BipedSim {
     /// (unknown keys raise ValueError); `hanging` pins the hip in the air, legs free.
     #[new]
     #[pyo3(signature = (params=None, *, hanging=false))]
-    fn new(params: Option<HashMap<String, f64>>, hanging: bool) -> PyResult<Self> {
-        let plant = BipedPlant::new(params_from(params)?, hanging).map_err(sim_error)?;
+    fn new(params: Option<HashMap<String, Real>>, hanging: bool) -> PyResult<Self> {
+        let plant = BipedPlant::new(params_from(params)?, hanging).map_err(py_err)?;
         Ok(Self { plant })
     }
 
@@ -145,22 +146,24 @@ impl BipedSim {
     ) -> PyResult<()> {
         let q = fixed::<COORDINATE_COUNT>(py, q, "q")?;
         let qd = fixed::<COORDINATE_COUNT>(py, qd, "qd")?;
-        self.plant.set_state(&q, &qd).map_err(sim_error)
+        self.plant.set_state(&q, &qd).map_err(py_err)
     }
 
     /// Returns exactly to the initial state at time 0.
     fn reset(&mut self) -> PyResult<()> {
-        self.plant.reset().map_err(sim_error)
+        self.plant.reset().map_err(py_err)
     }
 
     /// One 1 ms step with torques `tau = [hip_L, knee_L, hip_R, knee_R]`, N·m.
     fn step(&mut self, py: Python<'_>, tau: &Bound<'_, PyAny>) -> PyResult<()> {
         let tau = fixed::<JOINT_COUNT>(py, tau, "tau")?;
-        self.plant.step(&tau).map_err(sim_error)
+        self.plant.step(&tau).map_err(py_err)
     }
 
     /// Steps once per row of `targets` (n, 4) with PD torques kp (θd − θ) − kd θ̇ (eq. 11,
     /// gains scalar or (4,)), in Rust; returns the (n, 12) states `[q, qd]` after each step.
+    /// Runs without the GIL and stops on Ctrl-C; a call that fails part way (a torque above
+    /// 1000 N·m, a diverging step, an interrupt) leaves the plant at its state before the call.
     #[pyo3(signature = (targets, kp, kd))]
     fn step_pd_many<'py>(
         &mut self,
@@ -188,9 +191,9 @@ impl BipedSim {
             .map(|row| std::array::from_fn(|j| row[j]))
             .collect();
         let plant = &mut self.plant;
-        let states = py
-            .detach(|| pd_rollout(plant, &targets, &kp, &kd))
-            .map_err(sim_error)?;
+        let states = detach_interruptible(py, |interrupt| {
+            pd_rollout(plant, &targets, &kp, &kd, interrupt)
+        })?;
         let flat: Vec<f64> = states.into_iter().flatten().collect();
         PyArray1::from_vec(py, flat).reshape([rows, 2 * COORDINATE_COUNT])
     }

@@ -11,8 +11,8 @@ use numpy::{PyArray1, PyArray2, ToPyArray};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyTuple};
 
-use crate::convert::{to_array, Array};
-use crate::errors::{invalid, rfwr_error};
+use crate::convert::{index, to_array, Array, Real};
+use crate::errors::{invalid, py_err};
 
 /// Batch predictions with at least this many rows release the GIL (≳ 50 µs of work for the
 /// paper's models, far above the cost of releasing and re-acquiring it).
@@ -103,11 +103,16 @@ fn shape_text(shape: &[usize]) -> String {
     }
 }
 
-fn dimension(name: &str, value: i64) -> PyResult<usize> {
-    usize::try_from(value)
-        .ok()
-        .filter(|v| (1..=MAX_DIM).contains(v))
-        .ok_or_else(|| invalid(name, value, &format!("an integer in 1..={MAX_DIM}")))
+fn dimension(name: &str, value: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let value = index(value, name, MAX_DIM as u64)? as usize;
+    if value == 0 {
+        return Err(invalid(
+            name,
+            value,
+            &format!("an integer in 1..={MAX_DIM}"),
+        ));
+    }
+    Ok(value)
 }
 
 fn counts(py: Python<'_>, obj: &Bound<'_, PyAny>, n_in: usize) -> PyResult<Vec<usize>> {
@@ -131,31 +136,31 @@ impl PyRfwr {
     #[allow(clippy::too_many_arguments)] // the Python signature: two sizes, D and four keywords
     #[pyo3(signature = (
         n_in, n_out, D, *,
-        forgetting = DEFAULT_FORGETTING,
-        a_min = DEFAULT_A_MIN,
-        p0 = DEFAULT_P0,
-        update_cutoff = DEFAULT_UPDATE_CUTOFF
+        forgetting = Real(DEFAULT_FORGETTING),
+        a_min = Real(DEFAULT_A_MIN),
+        p0 = Real(DEFAULT_P0),
+        update_cutoff = Real(DEFAULT_UPDATE_CUTOFF)
     ))]
     fn new(
         py: Python<'_>,
-        n_in: i64,
-        n_out: i64,
+        n_in: &Bound<'_, PyAny>,
+        n_out: &Bound<'_, PyAny>,
         D: &Bound<'_, PyAny>,
-        forgetting: f64,
-        a_min: f64,
-        p0: f64,
-        update_cutoff: f64,
+        forgetting: Real,
+        a_min: Real,
+        p0: Real,
+        update_cutoff: Real,
     ) -> PyResult<Self> {
         let n_in = dimension("n_in", n_in)?;
         let n_out = dimension("n_out", n_out)?;
         let metric = Self::metric_argument(py, D, n_in)?;
         let model = RfwrBuilder::new(n_in, n_out, metric)
-            .forgetting(forgetting)
-            .a_min(a_min)
-            .p0(p0)
-            .update_cutoff(update_cutoff)
+            .forgetting(forgetting.0)
+            .a_min(a_min.0)
+            .p0(p0.0)
+            .update_cutoff(update_cutoff.0)
             .build()
-            .map_err(rfwr_error)?;
+            .map_err(py_err)?;
         Ok(Self { model })
     }
 
@@ -163,7 +168,7 @@ impl PyRfwr {
     /// current prediction there (0 for the first field) and P = p0·I; returns its index.
     fn add_rf(&mut self, py: Python<'_>, center: &Bound<'_, PyAny>) -> PyResult<usize> {
         let center = Self::point(py, center, "center", self.model.n_in())?;
-        self.model.add_rf(&center).map_err(rfwr_error)
+        self.model.add_rf(&center).map_err(py_err)
     }
 
     /// Adds a field at every point of the grid numpy.linspace(low[i], high[i], counts[i]) over
@@ -181,9 +186,7 @@ impl PyRfwr {
         let low = Self::point(py, low, "low", n_in)?;
         let high = Self::point(py, high, "high", n_in)?;
         let counts = self::counts(py, counts, n_in)?;
-        self.model
-            .add_grid(&low, &high, &counts)
-            .map_err(rfwr_error)
+        self.model.add_grid(&low, &high, &counts).map_err(py_err)
     }
 
     /// The prediction ĝ(x) (eq. 3): x of shape (n_in,) gives shape (n_out,); a batch (N, n_in)
@@ -194,7 +197,7 @@ impl PyRfwr {
             Points::One(x) => {
                 let mut out = [0.0; MAX_DIM];
                 let out = &mut out[..n_out];
-                self.model.predict(&x, out).map_err(rfwr_error)?;
+                self.model.predict(&x, out).map_err(py_err)?;
                 Ok(PyArray1::from_slice(py, out).into_any())
             }
             Points::Many { rows, data } => {
@@ -205,7 +208,7 @@ impl PyRfwr {
                 } else {
                     model.predict_many(&data, &mut out)
                 }
-                .map_err(rfwr_error)?;
+                .map_err(py_err)?;
                 matrix(py, &out, rows, n_out).map(Bound::into_any)
             }
         }
@@ -225,7 +228,7 @@ impl PyRfwr {
         let y = Self::point(py, y, "y", n_out)?;
         let mut before = [0.0; MAX_DIM];
         let before = &mut before[..n_out];
-        self.model.update(&x, &y, before).map_err(rfwr_error)?;
+        self.model.update(&x, &y, before).map_err(py_err)?;
         Ok(PyArray1::from_slice(py, before))
     }
 
@@ -240,8 +243,31 @@ impl PyRfwr {
         let x = Self::point(py, x, "x", n_in)?;
         let mut jacobian = [0.0; MAX_DIM * MAX_DIM];
         let jacobian = &mut jacobian[..n_out * n_in];
-        self.model.gradient(&x, jacobian).map_err(rfwr_error)?;
+        self.model.gradient(&x, jacobian).map_err(py_err)?;
         matrix(py, jacobian, n_out, n_in)
+    }
+
+    /// `(predict(x), gradient(x))` in one pass over the fields: x of shape (n_in,) gives the
+    /// prediction, shape (n_out,), bit-identical to `predict(x)`, and the Jacobian ∂ĝ/∂x,
+    /// shape (n_out, n_in), equal to `gradient(x)`. About half the cost of the two calls.
+    fn predict_with_gradient<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let (n_in, n_out) = (self.model.n_in(), self.model.n_out());
+        let x = Self::point(py, x, "x", n_in)?;
+        let mut value = [0.0; MAX_DIM];
+        let value = &mut value[..n_out];
+        let mut jacobian = [0.0; MAX_DIM * MAX_DIM];
+        let jacobian = &mut jacobian[..n_out * n_in];
+        self.model
+            .predict_with_gradient(&x, value, jacobian)
+            .map_err(py_err)?;
+        Ok((
+            PyArray1::from_slice(py, value),
+            matrix(py, jacobian, n_out, n_in)?,
+        ))
     }
 
     /// Number of receptive fields.
@@ -307,7 +333,7 @@ impl PyRfwr {
     /// The model as bytes (magic, format version, parameters and fields); from_bytes reads them
     /// back bit-identically.
     fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        let bytes = self.model.to_bytes().map_err(rfwr_error)?;
+        let bytes = self.model.to_bytes().map_err(py_err)?;
         Ok(PyBytes::new(py, &bytes))
     }
 
@@ -317,20 +343,18 @@ impl PyRfwr {
     fn from_bytes(_cls: &Bound<'_, pyo3::types::PyType>, data: &[u8]) -> PyResult<Self> {
         Rfwr::from_bytes(data)
             .map(|model| Self { model })
-            .map_err(rfwr_error)
+            .map_err(py_err)
     }
 
     /// Writes the model to `path` atomically (temporary file, then rename).
     fn save(&self, path: PathBuf) -> PyResult<()> {
-        self.model.save(path).map_err(rfwr_error)
+        self.model.save(path).map_err(py_err)
     }
 
     /// Reads a model file written by save.
     #[classmethod]
     fn load(_cls: &Bound<'_, pyo3::types::PyType>, path: PathBuf) -> PyResult<Self> {
-        Rfwr::load(path)
-            .map(|model| Self { model })
-            .map_err(rfwr_error)
+        Rfwr::load(path).map(|model| Self { model }).map_err(py_err)
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {

@@ -10,7 +10,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::controller::{leg, leg_name, sensor_reading, to_numpy};
-use crate::errors::{invalid, sim_error};
+use crate::convert::Real;
+use crate::errors::{invalid, py_err};
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<StateMachineController>()
@@ -32,16 +33,17 @@ pub(crate) struct StateMachineController {
 #[pymethods]
 impl StateMachineController {
     #[new]
-    #[pyo3(signature = (params=None, *, stance="left", time=0.0))]
-    fn new(params: Option<HashMap<String, f64>>, stance: &str, time: f64) -> PyResult<Self> {
+    #[pyo3(signature = (params=None, *, stance="left", time=Real(0.0)), text_signature = "(params=None, *, stance='left', time=0.0)")]
+    fn new(params: Option<HashMap<String, Real>>, stance: &str, time: Real) -> PyResult<Self> {
+        let time = time.0;
         let mut values = StateMachineParams::default();
         for (key, value) in params.unwrap_or_default() {
-            values.set(&key, value).map_err(sim_error)?;
+            values.set(&key, value.0).map_err(py_err)?;
         }
         if !time.is_finite() {
             return Err(invalid("time", time, "a finite time in s"));
         }
-        let inner = CoreMachine::new(values, leg(stance, "stance")?, time).map_err(sim_error)?;
+        let inner = CoreMachine::new(values, leg(stance, "stance")?, time).map_err(py_err)?;
         Ok(Self { inner })
     }
 
@@ -65,20 +67,21 @@ impl StateMachineController {
     fn tick<'py>(
         &mut self,
         py: Python<'py>,
-        time: f64,
+        time: Real,
         joint_angles: &Bound<'py, PyAny>,
         joint_velocities: &Bound<'py, PyAny>,
         foot_contact: &Bound<'py, PyAny>,
         hip_position: &Bound<'py, PyAny>,
         hip_velocity: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, bool)> {
+        let time = time.0;
         let reading = sensor_reading(
             py,
             time,
             [joint_angles, joint_velocities, hip_position, hip_velocity],
             foot_contact,
         )?;
-        let (torques, touchdown) = self.inner.tick(&reading).map_err(sim_error)?;
+        let (torques, touchdown) = self.inner.tick(&reading).map_err(py_err)?;
         Ok((to_numpy(py, torques), touchdown))
     }
 

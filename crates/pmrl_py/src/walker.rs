@@ -12,13 +12,14 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::convert::to_array;
-use crate::errors::{invalid, sim_error};
+use crate::convert::{index, to_array, Real};
+use crate::errors::{invalid, py_err};
+use crate::signals::detach_interruptible;
 
-/// Registers the walker classes and functions in the native module.
 /// `(q, qd)` as two numpy arrays of shape (6,).
 type StateArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
+/// Registers the walker classes and functions in the native module.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Walker>()?;
     m.add_class::<SectionResult>()?;
@@ -43,7 +44,7 @@ fn config_value(key: &str, value: &Bound<'_, PyAny>) -> PyResult<ConfigValue> {
 
 /// The configuration of `preset` with the overrides of `overrides` (unknown keys named).
 fn config_from(preset: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<WalkerConfig> {
-    let base = WalkerConfig::preset(preset).map_err(sim_error)?;
+    let base = WalkerConfig::preset(preset).map_err(py_err)?;
     let Some(overrides) = overrides else {
         return Ok(base);
     };
@@ -60,7 +61,7 @@ fn config_from(preset: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<
         pairs.push((key, value));
     }
     base.with_overrides(pairs.iter().map(|(k, v)| (k.as_str(), v.clone())))
-        .map_err(sim_error)
+        .map_err(py_err)
 }
 
 /// A dict `{key: value}` of a configuration (numbers as float, names as str).
@@ -91,7 +92,7 @@ impl Walker {
     #[pyo3(signature = (config=None, *, preset="simulation"))]
     fn new(py: Python<'_>, config: Option<&Bound<'_, PyDict>>, preset: &str) -> PyResult<Self> {
         let config = config_from(preset, config)?;
-        let inner = py.detach(|| CoreWalker::new(config)).map_err(sim_error)?;
+        let inner = py.detach(|| CoreWalker::new(config)).map_err(py_err)?;
         Ok(Self { inner })
     }
 
@@ -109,7 +110,7 @@ impl Walker {
     #[staticmethod]
     #[pyo3(signature = (preset="simulation"))]
     fn default_config<'py>(py: Python<'py>, preset: &str) -> PyResult<Bound<'py, PyDict>> {
-        config_dict(py, &WalkerConfig::preset(preset).map_err(sim_error)?)
+        config_dict(py, &WalkerConfig::preset(preset).map_err(py_err)?)
     }
 
     /// Every setting in use, as a dict.
@@ -156,24 +157,37 @@ impl Walker {
     /// at `initial_phase_rad`, or with `state_machine_steps` > 0 the pushed standing state the
     /// state machine walks from. The posture a robot must be placed at to run the same trial
     /// (`pmrl sim-robot --start`). Leaves the plant there; `reset` is needed before options.
-    #[pyo3(signature = (seed=0))]
-    fn start_state<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<StateArrays<'py>> {
-        let (q, qd) = self.inner.start_state(seed).map_err(sim_error)?;
+    #[pyo3(signature = (seed=None), text_signature = "(self, seed=0)")]
+    fn start_state<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<StateArrays<'py>> {
+        let seed = seed.map_or(Ok(0), |seed| index(seed, "seed", u64::MAX))?;
+        let (q, qd) = self.inner.start_state(seed).map_err(py_err)?;
         Ok((PyArray1::from_slice(py, &q), PyArray1::from_slice(py, &qd)))
     }
 
-    /// Starts a trial: initial state (noise from `seed`) and the initial step up to the first
-    /// Poincaré section; returns its `SectionResult`.
-    #[pyo3(signature = (seed=0))]
-    fn reset(&mut self, py: Python<'_>, seed: u64) -> PyResult<SectionResult> {
+    /// Starts a trial: initial state (noise from `seed`, an int in 0..2⁶⁴) and the initial step
+    /// up to the first Poincaré section; returns its `SectionResult`. Runs without the GIL and
+    /// stops on Ctrl-C (the trial is then over).
+    #[pyo3(signature = (seed=None), text_signature = "(self, seed=0)")]
+    fn reset(
+        &mut self,
+        py: Python<'_>,
+        seed: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<SectionResult> {
+        let seed = seed.map_or(Ok(0), |seed| index(seed, "seed", u64::MAX))?;
         let inner = &mut self.inner;
-        let result = py.detach(|| inner.reset(seed)).map_err(sim_error)?;
+        let result =
+            detach_interruptible(py, |interrupt| inner.reset_interruptible(seed, interrupt))?;
         Ok(SectionResult::from(result))
     }
 
     /// One option: `u` (rad; `[θ_hip, θ_knee]` or `[θ_knee]`) shifts the selected via-points of
     /// the swing leg, then the 1 kHz loop runs to the next section, a fall or the trial limit.
-    /// With `trace=True` the result carries one row per 1 ms tick.
+    /// With `trace=True` the result carries one row per 1 ms tick. A bad `u` raises ValueError
+    /// and the trial goes on; runs without the GIL and stops on Ctrl-C (the trial is then over).
     #[pyo3(signature = (u, *, trace=false))]
     fn run_option(
         &mut self,
@@ -183,9 +197,9 @@ impl Walker {
     ) -> PyResult<SectionResult> {
         let u = action(py, u)?;
         let inner = &mut self.inner;
-        let result = py
-            .detach(|| inner.run_option(&u, trace))
-            .map_err(sim_error)?;
+        let result = detach_interruptible(py, |interrupt| {
+            inner.run_option_interruptible(&u, trace, interrupt)
+        })?;
         Ok(SectionResult::from(result))
     }
 }
@@ -420,18 +434,18 @@ impl WalkerTrace {
 /// stride_time)` (rad, rad, rad, s), ready for `NominalPattern.from_samples`. `params` and
 /// `state_machine` override plant and state-machine values by key.
 #[pyfunction]
-#[pyo3(signature = (params=None, state_machine=None, *, initial_hip_velocity=0.35, skip_strides=3, strides=4, samples=100, fall_height=0.38))]
+#[pyo3(signature = (params=None, state_machine=None, *, initial_hip_velocity=Real(0.35), skip_strides=None, strides=None, samples=None, fall_height=Real(0.38)), text_signature = "(params=None, state_machine=None, *, initial_hip_velocity=0.35, skip_strides=3, strides=4, samples=100, fall_height=0.38)")]
 #[allow(clippy::too_many_arguments)] // mirrors the Python keyword arguments
 #[allow(clippy::type_complexity)] // the returned tuple is the Python signature
 fn record_state_machine_gait<'py>(
     py: Python<'py>,
-    params: Option<std::collections::HashMap<String, f64>>,
-    state_machine: Option<std::collections::HashMap<String, f64>>,
-    initial_hip_velocity: f64,
-    skip_strides: usize,
-    strides: usize,
-    samples: usize,
-    fall_height: f64,
+    params: Option<std::collections::HashMap<String, Real>>,
+    state_machine: Option<std::collections::HashMap<String, Real>>,
+    initial_hip_velocity: Real,
+    skip_strides: Option<&Bound<'py, PyAny>>,
+    strides: Option<&Bound<'py, PyAny>>,
+    samples: Option<&Bound<'py, PyAny>>,
+    fall_height: Real,
 ) -> PyResult<(
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
@@ -440,16 +454,26 @@ fn record_state_machine_gait<'py>(
 )> {
     let mut plant = BipedParams::default();
     for (key, value) in params.unwrap_or_default() {
-        plant.set(&key, value).map_err(sim_error)?;
+        plant.set(&key, value.0).map_err(py_err)?;
     }
-    plant.validate().map_err(sim_error)?;
+    plant.validate().map_err(py_err)?;
     let mut machine = StateMachineParams::default();
     for (key, value) in state_machine.unwrap_or_default() {
-        machine.set(&key, value).map_err(sim_error)?;
+        machine.set(&key, value.0).map_err(py_err)?;
     }
+    let fall_height = fall_height.0;
     if !(fall_height.is_finite() && fall_height > 0.0) {
         return Err(invalid("fall_height", fall_height, "a finite height > 0 m"));
     }
+    let defaults = RecordingOptions::default();
+    let count = |obj: Option<&Bound<'py, PyAny>>, name: &str, default: usize| match obj {
+        None => Ok(default),
+        Some(obj) => index(obj, name, u64::from(u32::MAX)).map(|v| v as usize),
+    };
+    let skip_strides = count(skip_strides, "skip_strides", defaults.skip_strides)?;
+    let strides = count(strides, "strides", defaults.strides)?;
+    let samples = count(samples, "samples", defaults.samples)?;
+    let initial_hip_velocity = initial_hip_velocity.0;
     let options = RecordingOptions {
         initial_hip_velocity_m_s: initial_hip_velocity,
         skip_strides,
@@ -458,7 +482,7 @@ fn record_state_machine_gait<'py>(
     };
     let recording = py
         .detach(|| record_gait(&plant, &machine, &options, fall_height))
-        .map_err(sim_error)?;
+        .map_err(py_err)?;
     Ok((
         PyArray1::from_vec(py, recording.phases),
         PyArray1::from_vec(py, recording.hip),

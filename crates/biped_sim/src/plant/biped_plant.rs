@@ -3,6 +3,7 @@
 
 use super::build::{build, RapierModel};
 use super::kinematics::{hip_motion, leg_motion, mechanical_energy, Coordinates, COORDINATE_COUNT};
+use super::limits::{check_state, joint_stop_torques};
 use super::params::BipedParams;
 use crate::error::{Error, Result};
 use crate::gait::Leg;
@@ -163,6 +164,19 @@ impl BipedPlant {
         self.place(q, qd)
     }
 
+    /// Steps since construction or the last reset.
+    pub(crate) fn step_count(&self) -> u64 {
+        self.steps
+    }
+
+    /// Puts the plant back at `(q, qd)` after `steps` steps: what a failed multi-step call
+    /// undoes. The world is rebuilt as by [`BipedPlant::set_state`].
+    pub(crate) fn restore(&mut self, q: &Coordinates, qd: &Coordinates, steps: u64) -> Result<()> {
+        self.place(q, qd)?;
+        self.steps = steps;
+        Ok(())
+    }
+
     fn place(&mut self, q: &Coordinates, qd: &Coordinates) -> Result<()> {
         self.model = build(&self.params, self.hanging, q, qd)?;
         self.q = *q;
@@ -177,12 +191,16 @@ impl BipedPlant {
 
     /// Advances the simulation by one time step (`params.timestep_s`, 1 ms) with joint torques
     /// `[hip_L, knee_L, hip_R, knee_R]`, N·m, positive in the flexion direction of each joint
-    /// (the trunk takes the hips' reaction, the boom holds it upright).
+    /// (the trunk takes the hips' reaction, the boom holds it upright). A joint beyond its limit
+    /// (`params.hip_min_rad` ... `knee_max_rad`) also gets its soft stop's torque.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a non-finite torque or one above [`MAX_TORQUE_N_M`]
-    /// (nothing moves); [`Error::SimulationDiverged`] if the physics produced a non-finite state,
-    /// which is then left at the last finite step until `reset` or `set_state`.
+    /// (nothing moves); [`Error::PhysicalBoundExceeded`] if the step would end with a joint or
+    /// the hip faster than the parameters' bounds (`max_joint_speed_rad_s`,
+    /// `max_hip_speed_m_s`), [`Error::SimulationDiverged`] if it produced a non-finite value:
+    /// the state is then left at the last valid step, and further steps are refused until
+    /// `reset` or `set_state`.
     pub fn step(&mut self, torques: &[f64; JOINT_COUNT]) -> Result<()> {
         if let Some(bad) = torques
             .iter()
@@ -200,15 +218,14 @@ impl BipedPlant {
                 detail: "a previous step diverged; call reset or set_state".to_owned(),
             });
         }
-        self.apply_torques(torques);
+        let stops = joint_stop_torques(&self.params, &self.q, &self.qd);
+        self.apply_torques(&std::array::from_fn(|j| torques[j] + stops[j]));
         self.model.world.step();
         let (q, qd) = self.read_state();
-        if q.iter().chain(qd.iter()).any(|v| !v.is_finite()) {
+        let time_s = self.time_s() + self.params.timestep_s;
+        if let Err(err) = check_state(&self.params, &q, &qd, time_s) {
             self.diverged = true;
-            return Err(Error::SimulationDiverged {
-                time_s: self.time_s() + self.params.timestep_s,
-                detail: format!("non-finite state q = {q:?}, qd = {qd:?}"),
-            });
+            return Err(err);
         }
         self.q = q;
         self.qd = qd;

@@ -13,6 +13,9 @@ use crate::gait::Leg;
 const FEET_GROUP: Group = Group::GROUP_1;
 /// Collision group of the ground.
 const GROUND_GROUP: Group = Group::GROUP_2;
+/// Collision group of the trunk, thigh and shin capsules: like the feet, they touch the ground
+/// only (never each other or the feet), so the broad phase pairs them with the ground alone.
+const LINKS_GROUP: Group = Group::GROUP_3;
 
 /// Where one generalised coordinate lives in Rapier's multibody.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -82,7 +85,7 @@ pub(crate) fn build(
             .friction(params.ground_friction)
             .collision_groups(InteractionGroups::new(
                 GROUND_GROUP,
-                FEET_GROUP,
+                FEET_GROUP.union(LINKS_GROUP),
                 InteractionTestMode::And,
             )),
         Some(ground),
@@ -102,6 +105,7 @@ pub(crate) fn build(
         Vector::new(0.0, -params.boom_vertical_mass_kg * params.gravity_m_s2),
         true,
     );
+    insert_link_collider(&mut world, trunk, [0.0, params.trunk_length_m], params);
     let boom_joint = if hanging {
         GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
             .local_anchor1(Vector::new(hip[0], hip[1]))
@@ -134,6 +138,12 @@ pub(crate) fn build(
             params.shin_mass_kg,
             params.shin_inertia_kg_m2,
         ));
+        insert_link_collider(&mut world, thigh, [0.0, -params.thigh_length_m], params);
+        // The shin's capsule stops a foot radius plus its own radius above the foot's centre:
+        // a foot on the ground keeps it out of Rapier's contact prediction distance.
+        let shin_capsule_end =
+            (shin_length(params, leg) - params.foot_radius_m - params.link_radius_m).max(0.0);
+        insert_link_collider(&mut world, shin, [0.0, -shin_capsule_end], params);
         world.insert_collider(
             ColliderBuilder::ball(params.foot_radius_m)
                 .translation(Vector::new(0.0, -shin_length(params, leg)))
@@ -194,6 +204,28 @@ fn configure_integration(integration: &mut IntegrationParameters, params: &Biped
     // Validated as a whole number in 1..=64, so the conversion is exact.
     integration.num_solver_iterations = params.solver_iterations as usize;
     integration.contact_recycling = false;
+}
+
+/// A massless capsule of radius `params.link_radius_m` from `body`'s frame origin (the link's
+/// joint) to `end` in its frame, colliding with the ground only, with the feet's friction.
+fn insert_link_collider(
+    world: &mut PhysicsWorld,
+    body: RigidBodyHandle,
+    end: [f64; 2],
+    params: &BipedParams,
+) {
+    let (start, end) = (Vector::ZERO, Vector::new(end[0], end[1]));
+    world.insert_collider(
+        ColliderBuilder::capsule_from_endpoints(start, end, params.link_radius_m)
+            .density(0.0)
+            .friction(params.ground_friction)
+            .collision_groups(InteractionGroups::new(
+                LINKS_GROUP,
+                GROUND_GROUP,
+                InteractionTestMode::And,
+            )),
+        Some(body),
+    );
 }
 
 fn insert_joint(

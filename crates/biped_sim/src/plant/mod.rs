@@ -9,6 +9,7 @@
 mod biped_plant;
 mod build;
 mod kinematics;
+mod limits;
 pub mod params;
 mod rollout;
 

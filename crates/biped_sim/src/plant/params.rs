@@ -122,6 +122,41 @@ biped_params! {
     /// Viscous damping of the hip and knee joints. Zero on purpose: Rapier's multibody joints
     /// default to 0.1 N·m·s/rad, and the paper's PD servo (eq. 11) already supplies b = 0.1.
     joint_damping_n_m_s_rad: "N*m*s/rad" = 0.0;
+    /// Hip flexion limit, lower end (extension): the hardware driver's stop (`RobotLimits`,
+    /// python/pmrl/hardware/safety.py). Beyond it the soft stop pushes back (see
+    /// `joint_stop_stiffness_n_m_rad`); within it the joint is free.
+    hip_min_rad: "rad" = -1.6;
+    /// Hip flexion limit, upper end: the hardware driver's stop.
+    hip_max_rad: "rad" = 1.6;
+    /// Knee flexion limit, lower end (hyperextension): the hardware driver's stop.
+    knee_min_rad: "rad" = -0.4;
+    /// Knee flexion limit, upper end (folded shin): the hardware driver's stop.
+    knee_max_rad: "rad" = 2.4;
+    /// Stiffness of the soft joint stops: a joint beyond its limit by δ gets a restoring torque
+    /// k·δ (MuJoCo-style soft limit, applied only beyond the limit, so a gait that never
+    /// reaches a limit is bit-identical to one without stops). 200 N·m/rad holds the largest
+    /// servo torque of the walking controller (9 N·m/rad × 1 rad) within 0.05 rad of the stop,
+    /// and keeps the explicit 1 ms step stable: ω·Δt = √(k/I)·Δt ≈ 0.35 for the lightest
+    /// link (the shin about the knee, I ≈ 1.6e-3 kg·m²), far below the limit of 2.
+    joint_stop_stiffness_n_m_rad: "N*m/rad" = 200.0;
+    /// Damping of the soft joint stops, acting only beyond the limit and only to push the joint
+    /// back (the stop never pulls). 1 N·m·s/rad is about critical damping of the stop
+    /// stiffness on the shin (2√(k·I) ≈ 1.15), and b·Δt/I ≈ 0.6 < 2 keeps it stable.
+    joint_stop_damping_n_m_s_rad: "N*m*s/rad" = 1.0;
+    /// Collision radius of the trunk, thighs and shins (capsules along each link; the feet
+    /// are the round foot circles). They touch only the ground, so a limp robot lies on the
+    /// floor instead of sinking through it. The shin's capsule ends this far plus one foot
+    /// radius above the foot's centre, so that while a foot is on the ground its shin stays
+    /// out of Rapier's 2 cm contact prediction and the walking contacts are those of the feet
+    /// alone. 1.5 cm: a slim aluminium link.
+    link_radius_m: "m" = 0.015;
+    /// Divergence bound on each joint speed: a step ending faster than this is refused with an
+    /// error (a physical robot's joints stay below 30 rad/s; a fall reaches about 20 rad/s).
+    /// Only a torque far beyond any servo's, or a broken configuration, gets there.
+    max_joint_speed_rad_s: "rad/s" = 200.0;
+    /// Divergence bound on the hip's speed: free fall from the standing height reaches 3 m/s,
+    /// a fast walk 1 m/s; 20 m/s can only come from a diverging simulation.
+    max_hip_speed_m_s: "m/s" = 20.0;
     /// Boom: mass added to the horizontal motion of the hip only (the boom arm's inertia about
     /// its vertical axis divided by the radius squared). Zero: the paper's simulation has no boom
     /// dynamics.
@@ -150,6 +185,10 @@ biped_params! {
     /// and is the fastest (see benches/).
     solver_iterations: "1" = 1.0;
 }
+
+/// Shortest and longest allowed [`BipedParams::timestep_s`], s: below 0.1 ms a simulated
+/// minute would take hours of computing.
+const TIMESTEP_RANGE_S: (f64, f64) = (1.0e-4, 0.01);
 
 /// Smallest and largest allowed [`BipedParams::solver_iterations`].
 const SOLVER_ITERATIONS_RANGE: (f64, f64) = (1.0, 64.0);
@@ -192,6 +231,9 @@ impl BipedParams {
             ("foot_radius_m", self.foot_radius_m),
             ("timestep_s", self.timestep_s),
             ("hanging_hip_height_m", self.hanging_hip_height_m),
+            ("link_radius_m", self.link_radius_m),
+            ("max_joint_speed_rad_s", self.max_joint_speed_rad_s),
+            ("max_hip_speed_m_s", self.max_hip_speed_m_s),
         ];
         for (name, value) in positive {
             if value <= 0.0 {
@@ -215,6 +257,14 @@ impl BipedParams {
             ("trunk_com_above_hip_m", self.trunk_com_above_hip_m),
             ("thigh_com_from_hip_m", self.thigh_com_from_hip_m),
             ("shin_com_from_knee_m", self.shin_com_from_knee_m),
+            (
+                "joint_stop_stiffness_n_m_rad",
+                self.joint_stop_stiffness_n_m_rad,
+            ),
+            (
+                "joint_stop_damping_n_m_s_rad",
+                self.joint_stop_damping_n_m_s_rad,
+            ),
         ];
         for (name, value) in non_negative {
             if value < 0.0 {
@@ -222,13 +272,15 @@ impl BipedParams {
             }
         }
         self.validate_geometry()?;
-        if self.timestep_s > 0.01 {
+        let (shortest, longest) = TIMESTEP_RANGE_S;
+        if !(shortest..=longest).contains(&self.timestep_s) {
             return Err(Error::invalid(
                 "timestep_s",
                 self.timestep_s,
-                "at most 0.01 s (the controller runs at 1 kHz)",
+                "a step from 1e-4 s to 0.01 s (the controller runs at 1 kHz)",
             ));
         }
+        self.validate_joint_limits()?;
         let (low, high) = SOLVER_ITERATIONS_RANGE;
         let iterations = self.solver_iterations;
         if iterations.fract() != 0.0 || !(low..=high).contains(&iterations) {
@@ -239,6 +291,49 @@ impl BipedParams {
             ));
         }
         Ok(())
+    }
+
+    /// Each joint's range non-empty and around the standing posture (0 rad in it), the link
+    /// radius below the foot radius.
+    fn validate_joint_limits(&self) -> Result<()> {
+        let ranges = [
+            (
+                "hip_min_rad",
+                self.hip_min_rad,
+                "hip_max_rad",
+                self.hip_max_rad,
+            ),
+            (
+                "knee_min_rad",
+                self.knee_min_rad,
+                "knee_max_rad",
+                self.knee_max_rad,
+            ),
+        ];
+        for (low_name, low, high_name, high) in ranges {
+            if low >= 0.0 {
+                return Err(Error::invalid(low_name, low, "a limit below 0 rad"));
+            }
+            if high <= 0.0 {
+                return Err(Error::invalid(high_name, high, "a limit above 0 rad"));
+            }
+        }
+        if self.link_radius_m >= self.foot_radius_m {
+            return Err(Error::invalid(
+                "link_radius_m",
+                self.link_radius_m,
+                &format!("less than foot_radius_m = {} m", self.foot_radius_m),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The soft-stop range `[min, max]` of each joint, rad, in `[hip_L, knee_L, hip_R, knee_R]`
+    /// order.
+    pub fn joint_limits_rad(&self) -> [[f64; 2]; 4] {
+        let hip = [self.hip_min_rad, self.hip_max_rad];
+        let knee = [self.knee_min_rad, self.knee_max_rad];
+        [hip, knee, hip, knee]
     }
 
     /// Centres of mass on their links, the foot inside the shortest shin, a tolerance smaller

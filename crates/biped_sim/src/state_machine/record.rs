@@ -60,6 +60,13 @@ impl GaitRecording {
     }
 }
 
+/// Most strides (skipped and averaged) a recording may ask for: 60 simulated seconds hold
+/// about 80.
+pub const MAX_RECORDED_STRIDES: usize = 1_000;
+
+/// Most samples per averaged stride.
+pub const MAX_RECORDED_SAMPLES: usize = 100_000;
+
 /// Runs the state machine on a plant built from `plant_params`, from the plant's standing
 /// double-support state (left foot ahead, which becomes the stance foot) pushed forward at
 /// `options.initial_hip_velocity_m_s`, and returns the left leg's averaged stride.
@@ -74,11 +81,21 @@ pub fn record_gait(
     options: &RecordingOptions,
     fall_height_m: f64,
 ) -> Result<GaitRecording> {
-    if options.strides == 0 || options.samples < 8 {
+    let strides = options.skip_strides.saturating_add(options.strides);
+    if options.strides == 0
+        || strides > MAX_RECORDED_STRIDES
+        || !(8..=MAX_RECORDED_SAMPLES).contains(&options.samples)
+    {
         return Err(Error::invalid(
             "recording options",
-            format!("{} strides, {} samples", options.strides, options.samples),
-            "at least 1 stride and 8 samples",
+            format!(
+                "{} skipped + {} strides, {} samples",
+                options.skip_strides, options.strides, options.samples
+            ),
+            &format!(
+                "1 to {MAX_RECORDED_STRIDES} strides in all and 8 to {MAX_RECORDED_SAMPLES} \
+                 samples"
+            ),
         ));
     }
     if !options.initial_hip_velocity_m_s.is_finite() {

@@ -10,6 +10,18 @@ use crate::plant::BipedParams;
 use crate::state_machine::StateMachineParams;
 use crate::{Error, Result};
 
+/// Longest accepted gait period, s: ten times the paper's 0.9 s. A slower oscillator would not
+/// reach its next Poincaré section within any sane trial.
+pub const MAX_PERIOD_S: f64 = 10.0;
+
+/// Most time steps a trial may last (`time_limit_s / plant.timestep_s`): one simulated hour at
+/// 1 ms, about half a minute of computing. Longer trials would make a call that seems hung.
+pub const MAX_TRIAL_TICKS: f64 = 3.6e6;
+
+/// Largest accepted `step_limit` and `state_machine_steps`: far more steps than a one-hour
+/// trial can walk.
+pub const MAX_TRIAL_STEPS: u32 = 100_000;
+
 /// Where the nominal pattern comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum PatternSource {
@@ -546,6 +558,42 @@ impl WalkerConfig {
         for (key, value, ok, expected) in checks {
             if !ok {
                 return Err(Error::invalid(key, value, expected));
+            }
+        }
+        self.validate_duration()
+    }
+
+    /// A trial must end in a sane time: bounded simulated time, gait period and step counts.
+    fn validate_duration(&self) -> Result<()> {
+        if self.period_s > MAX_PERIOD_S {
+            return Err(Error::invalid(
+                "period_s",
+                self.period_s,
+                &format!("a period of at most {MAX_PERIOD_S} s"),
+            ));
+        }
+        let ticks = self.time_limit_s / self.plant.timestep_s;
+        if ticks > MAX_TRIAL_TICKS {
+            return Err(Error::invalid(
+                "time_limit_s",
+                self.time_limit_s,
+                &format!(
+                    "at most {MAX_TRIAL_TICKS} time steps of plant.timestep_s = {} s ({} s)",
+                    self.plant.timestep_s,
+                    MAX_TRIAL_TICKS * self.plant.timestep_s
+                ),
+            ));
+        }
+        for (key, value) in [
+            ("step_limit", self.step_limit),
+            ("state_machine_steps", self.state_machine_steps),
+        ] {
+            if value > MAX_TRIAL_STEPS {
+                return Err(Error::invalid(
+                    key,
+                    value,
+                    &format!("at most {MAX_TRIAL_STEPS} steps"),
+                ));
             }
         }
         Ok(())

@@ -17,9 +17,9 @@ mod trace;
 
 pub use config::{
     action_name, pattern_name, reward_name, ActionKind, ConfigEntry, ConfigValue, PatternSource,
-    RewardKind, WalkerConfig,
+    RewardKind, WalkerConfig, MAX_PERIOD_S, MAX_TRIAL_STEPS, MAX_TRIAL_TICKS,
 };
 pub use result::SectionResult;
 pub use reward::{OptionReturn, RewardFunction};
-pub use simulated::Walker;
+pub use simulated::{Walker, MAX_ACTION_RAD};
 pub use trace::Trace;

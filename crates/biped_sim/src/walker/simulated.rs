@@ -7,12 +7,18 @@ use super::reward::{OptionReturn, RewardFunction};
 use super::trace::Trace;
 use crate::controller::{ControllerParams, WalkingController};
 use crate::gait::{Leg, Section};
+use crate::interrupt::{requested, Interrupt};
 use crate::oscillator::OscillatorParams;
 use crate::pattern::{JointKind, NominalPattern};
 use crate::pd::PdGains;
 use crate::plant::{BipedPlant, Coordinates};
 use crate::state_machine::{record_gait, RecordingOptions, StateMachineController};
 use crate::{Action, Error, Result, SensorReading};
+
+/// Largest accepted magnitude of an action's offsets, rad: a quarter turn, 2.6 times the
+/// presets' ±0.6 rad action clip. A larger offset would put the joint targets far beyond the
+/// joint stops (hip ±1.6 rad, knee −0.4…2.4 rad) and drive the servo against them.
+pub const MAX_ACTION_RAD: f64 = std::f64::consts::FRAC_PI_2;
 
 /// Where the walker is in its trial.
 #[derive(Debug, Clone, PartialEq)]
@@ -163,23 +169,41 @@ impl Walker {
     /// Plant or controller errors (a diverged simulation, an initial posture below the ground).
     /// If the state machine falls during its steps, the result has `fell` and the trial is over.
     pub fn reset(&mut self, seed: u64) -> Result<SectionResult> {
+        self.reset_interruptible(seed, &mut || false)
+    }
+
+    /// [`Walker::reset`], polling `interrupt` every [`crate::interrupt::POLL_TICKS`] ticks.
+    ///
+    /// # Errors
+    /// Those of [`Walker::reset`]; [`Error::Interrupted`] when `interrupt` asked to stop (the
+    /// trial is then over).
+    pub fn reset_interruptible(
+        &mut self,
+        seed: u64,
+        interrupt: &mut Interrupt<'_>,
+    ) -> Result<SectionResult> {
         self.start_state(seed)?;
         self.status = Status::Over("reset failed".to_owned());
         let mut ret = OptionReturn::new(self.config.discount_per_step);
         if self.config.state_machine_steps == 0 {
             self.pending_torques = self.controller.tick(&self.plant.sense(), 0.0)?;
-        } else if let Some(result) = self.run_state_machine(&mut ret)? {
+        } else if let Some(result) = self.run_state_machine(&mut ret, interrupt)? {
             return Ok(result);
         }
-        self.run(ret, false, 0.0)
+        self.run(ret, false, 0.0, interrupt)
     }
 
     /// The state machine's initial steps: until `state_machine_steps` touchdowns, then the
     /// walking controller takes over at the phase reset of the last touchdown. Returns the
     /// result if the trial ended during them.
-    fn run_state_machine(&mut self, ret: &mut OptionReturn) -> Result<Option<SectionResult>> {
+    fn run_state_machine(
+        &mut self,
+        ret: &mut OptionReturn,
+        interrupt: &mut Interrupt<'_>,
+    ) -> Result<Option<SectionResult>> {
         let mut machine = StateMachineController::new(self.config.state_machine, Leg::Left, 0.0)?;
         loop {
+            self.check_interrupt(interrupt)?;
             let reading = self.plant.sense();
             let (torques, touchdown) = machine.tick(&reading)?;
             if touchdown {
@@ -208,10 +232,24 @@ impl Walker {
     /// limit. With `trace`, the result carries one row per tick.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a `u` of the wrong length or with a non-finite value
-    /// (nothing moves); [`Error::TrialOver`] before a reset or after the trial ended;
+    /// [`Error::InvalidParameter`] for a `u` of the wrong length, with a non-finite value or one
+    /// beyond [`MAX_ACTION_RAD`] (nothing moves, the trial goes on); [`Error::TrialOver`] before a reset or after the trial ended;
     /// [`Error::SimulationDiverged`] if the physics fails (the trial is then over).
     pub fn run_option(&mut self, u: &[f64], trace: bool) -> Result<SectionResult> {
+        self.run_option_interruptible(u, trace, &mut || false)
+    }
+
+    /// [`Walker::run_option`], polling `interrupt` every [`crate::interrupt::POLL_TICKS`] ticks.
+    ///
+    /// # Errors
+    /// Those of [`Walker::run_option`]; [`Error::Interrupted`] when `interrupt` asked to stop
+    /// (the trial is then over).
+    pub fn run_option_interruptible(
+        &mut self,
+        u: &[f64],
+        trace: bool,
+        interrupt: &mut Interrupt<'_>,
+    ) -> Result<SectionResult> {
         let action = self.action(u)?;
         match &self.status {
             Status::AtSection => {}
@@ -221,7 +259,16 @@ impl Walker {
         self.controller.set_action(action)?;
         self.status = Status::Over("the last option failed".to_owned());
         let ret = OptionReturn::new(self.config.discount_per_step);
-        self.run(ret, trace, self.reward.half_cycle())
+        self.run(ret, trace, self.reward.half_cycle(), interrupt)
+    }
+
+    /// Ends the trial with [`Error::Interrupted`] if `interrupt`, polled at this tick, asks to.
+    fn check_interrupt(&mut self, interrupt: &mut Interrupt<'_>) -> Result<()> {
+        if requested(interrupt, self.ticks + 1) {
+            self.status = Status::Over("it was interrupted".to_owned());
+            return Err(Error::Interrupted);
+        }
+        Ok(())
     }
 
     /// Checks `u` and turns it into the controller's action.
@@ -237,8 +284,12 @@ impl Walker {
                 ),
             ));
         }
-        if let Some(bad) = u.iter().find(|v| !v.is_finite()) {
-            return Err(Error::invalid("u", bad, "finite offsets in rad"));
+        if u.iter().any(|v| !v.is_finite() || v.abs() > MAX_ACTION_RAD) {
+            return Err(Error::invalid(
+                "u",
+                format!("{u:?}"),
+                &format!("finite offsets of at most {MAX_ACTION_RAD} rad in magnitude"),
+            ));
         }
         Ok(match self.config.action {
             ActionKind::HipKnee => Action {
@@ -259,12 +310,14 @@ impl Walker {
         mut ret: OptionReturn,
         trace: bool,
         section_reward: f64,
+        interrupt: &mut Interrupt<'_>,
     ) -> Result<SectionResult> {
         let dt = self.config.plant.timestep_s;
         let omega = self.controller.params().oscillator.frequency_rad_s;
         let mut rows = trace.then(Trace::default);
         let start_ticks = self.ticks;
         loop {
+            self.check_interrupt(interrupt)?;
             let torques = self.pending_torques;
             let (reading, mut reward, fell) = self.step_plant(&torques)?;
             if fell {
@@ -304,7 +357,18 @@ impl Walker {
     /// returns the new sensor reading, the step's reward (eq. 12 or zero, plus the fall penalty
     /// when the hip dropped below the fall height) and whether the robot fell.
     fn step_plant(&mut self, torques: &[f64; 4]) -> Result<(SensorReading, f64, bool)> {
-        self.plant.step(torques)?;
+        self.plant.step(torques).map_err(|err| match err {
+            Error::InvalidParameter { value, .. } => Error::PhysicalBoundExceeded {
+                time_s: self.plant.time_s(),
+                quantity: "a commanded torque".to_owned(),
+                value: format!("{value} N·m"),
+                bound: format!(
+                    "{} N·m (lower the gains or set torque_limit_n_m)",
+                    crate::plant::MAX_TORQUE_N_M
+                ),
+            },
+            other => other,
+        })?;
         self.ticks += 1;
         let reading = self.plant.sense();
         let fell = self.plant.hip_height_m() < self.config.fall_height_m;
