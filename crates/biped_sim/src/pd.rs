@@ -85,10 +85,49 @@ impl PdGains {
                 velocities_rad_s[j],
             );
             match self.torque_limit_n_m {
+                Some(limit) if torque.is_nan() => saturated(
+                    limit,
+                    self.position_gain(j, stance),
+                    self.velocity_gain_n_m_s_per_rad,
+                    desired_rad[j],
+                    angles_rad[j],
+                    velocities_rad_s[j],
+                ),
                 Some(limit) => torque.clamp(-limit, limit),
                 None => torque,
             }
         })
+    }
+}
+
+/// The limited torque when eq. 11 overflowed to `∞ − ∞` for extreme (finite) inputs: the exact
+/// torque is then beyond `limit` in magnitude, so it saturates at `±limit` with the sign of the
+/// same expression evaluated on inputs scaled by 2⁻⁵¹² (exact in binary), or is 0 if even that
+/// is undefined. Never reached for inputs below about 1e150.
+#[cold]
+fn saturated(
+    limit: f64,
+    position_gain: f64,
+    velocity_gain: f64,
+    desired_rad: f64,
+    angle_rad: f64,
+    velocity_rad_s: f64,
+) -> f64 {
+    /// 2⁻⁵¹², built from its exponent bits (biased exponent 1023 − 512).
+    const SCALE: f64 = f64::from_bits((1023 - 512) << 52);
+    let scaled = pd_torque(
+        position_gain,
+        velocity_gain,
+        desired_rad * SCALE,
+        angle_rad * SCALE,
+        velocity_rad_s * SCALE,
+    );
+    if scaled > 0.0 {
+        limit
+    } else if scaled < 0.0 {
+        -limit
+    } else {
+        0.0
     }
 }
 

@@ -28,7 +28,7 @@
 //! Where it does act, it merely stops forgetting what the field has not been shown, which is
 //! what makes it a wind-up guard and not a change of the estimator.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::model::Rfwr;
 use crate::params::MAX_DIM;
 use crate::workspace::{lane_dot, lane_sum, with_buffer, Pass};
@@ -43,7 +43,10 @@ impl Rfwr {
     /// the old `W_k`, `P_k` by eq. 7 (subject to the wind-up guard described in this module)
     /// and `W_k ← W_k + a_k P_k x̃_k e_kᵀ` (eq. 6, new `P_k`).
     ///
-    /// On error (wrong length, NaN or inf) the model is unchanged.
+    /// On error (wrong length, NaN or inf, or a target so large that the update overflows
+    /// float64, e.g. |y| near 1e308) the model is unchanged: the fields an update touched are
+    /// journaled and restored if any of them stopped being finite, so a model is always finite
+    /// and always reloads.
     pub fn update(&mut self, x: &[f64], y: &[f64], prediction_before: &mut [f64]) -> Result<()> {
         self.check_input("x", x)?;
         crate::error::check_finite_vector("y", y, self.n_out())?;
@@ -68,18 +71,58 @@ impl Rfwr {
                 None => 0.0,
             };
             let cutoff = self.params.update_cutoff();
+            let mut journal = Journal::default();
             for (k, a) in pass.w.iter().enumerate() {
                 if *a > cutoff {
+                    journal.save(self, k);
                     self.update_field(k, x, y, *a);
                 }
             }
-            if n == 0 || max_activation < self.params.a_min() {
+            let allocated = n == 0 || max_activation < self.params.a_min();
+            if allocated {
                 // The new field sits at x: a = 1 and its error is y − ĝ(x).
                 self.push_field(x, prediction_before);
                 self.update_field(n, x, y, 1.0);
             }
-        });
-        Ok(())
+            if journal.fields.iter().all(|&k| self.field_is_finite(k))
+                && (!allocated || self.field_is_finite(n))
+            {
+                return Ok(());
+            }
+            if allocated {
+                self.pop_field();
+            }
+            journal.restore(self);
+            Err(Error::invalid(
+                "y",
+                format!("{y:?} at x = {x:?}"),
+                "a target whose update the model can represent in float64 (the update \
+                 overflowed; the model is unchanged)",
+            ))
+        })
+    }
+
+    /// Whether field `k`'s local model and `P` are all finite.
+    fn field_is_finite(&self, k: usize) -> bool {
+        self.weight_columns
+            .iter()
+            .all(|column| column[k].is_finite())
+            && self.p_matrices[k * self.p_len()..(k + 1) * self.p_len()]
+                .iter()
+                .all(|v| v.is_finite())
+    }
+
+    /// Removes the last field (an allocation that is undone).
+    fn pop_field(&mut self) {
+        for column in self
+            .center_columns
+            .iter_mut()
+            .chain(&mut self.weight_columns)
+        {
+            column.pop();
+        }
+        let len = self.p_matrices.len() - self.p_len();
+        self.p_matrices.truncate(len);
     }
 
     /// Eq. 6-7 for field `k` at activation `a > 0`, with the wind-up guard.
@@ -137,6 +180,39 @@ impl Rfwr {
             let gain = p_x_i / denominator;
             for (o, e) in error.iter().enumerate() {
                 self.weight_columns[i * n_out + o][k] += gain * e;
+            }
+        }
+    }
+}
+
+/// The old `W_k` and `P_k` of the fields an update touched, to undo the update.
+#[derive(Default)]
+struct Journal {
+    fields: Vec<usize>,
+    values: Vec<f64>,
+}
+
+impl Journal {
+    /// Records field `k` of `model` before it is updated.
+    fn save(&mut self, model: &Rfwr, k: usize) {
+        self.fields.push(k);
+        self.values
+            .extend(model.weight_columns.iter().map(|column| column[k]));
+        let p_len = model.p_len();
+        self.values
+            .extend_from_slice(&model.p_matrices[k * p_len..(k + 1) * p_len]);
+    }
+
+    /// Writes every recorded field back into `model`.
+    fn restore(&self, model: &mut Rfwr) {
+        let p_len = model.p_len();
+        let mut values = self.values.iter().copied();
+        for &k in &self.fields {
+            for column in &mut model.weight_columns {
+                column[k] = values.next().unwrap_or(column[k]);
+            }
+            for p in &mut model.p_matrices[k * p_len..(k + 1) * p_len] {
+                *p = values.next().unwrap_or(*p);
             }
         }
     }

@@ -134,15 +134,18 @@ biped_params! {
     knee_max_rad: "rad" = 2.4;
     /// Stiffness of the soft joint stops: a joint beyond its limit by δ gets a restoring torque
     /// k·δ (MuJoCo-style soft limit, applied only beyond the limit, so a gait that never
-    /// reaches a limit is bit-identical to one without stops). 200 N·m/rad holds the largest
-    /// servo torque of the walking controller (9 N·m/rad × 1 rad) within 0.05 rad of the stop,
-    /// and keeps the explicit 1 ms step stable: ω·Δt = √(k/I)·Δt ≈ 0.35 for the lightest
-    /// link (the shin about the knee, I ≈ 1.6e-3 kg·m²), far below the limit of 2.
+    /// reaches a limit is bit-identical to one without stops). 200 N·m/rad holds the walking
+    /// servo's torques (9 N·m/rad × 0.5 rad) within 0.03 rad of the stop. The stop's torque is
+    /// explicit (computed from the state before the step), so it must stay stable on the
+    /// lightest effective inertia, a free-hanging shin about its knee (I ≈ 4e-4 kg·m²,
+    /// measured): ω·Δt = √(k/I)·Δt ≈ 0.7, below the explicit limit of 2.
     joint_stop_stiffness_n_m_rad: "N*m/rad" = 200.0;
     /// Damping of the soft joint stops, acting only beyond the limit and only to push the joint
-    /// back (the stop never pulls). 1 N·m·s/rad is about critical damping of the stop
-    /// stiffness on the shin (2√(k·I) ≈ 1.15), and b·Δt/I ≈ 0.6 < 2 keeps it stable.
-    joint_stop_damping_n_m_s_rad: "N*m*s/rad" = 1.0;
+    /// back (the stop never pulls). 0.2 N·m·s/rad is about 0.35 of critical damping of the stop
+    /// stiffness on that shin (2√(k·I) ≈ 0.57), and b·Δt/I ≈ 0.5 stays well below the explicit
+    /// limit of 2 (at 1 N·m·s/rad a shin arriving at 80 rad/s bounced off the stop faster than
+    /// it came).
+    joint_stop_damping_n_m_s_rad: "N*m*s/rad" = 0.2;
     /// Collision radius of the trunk, thighs and shins (capsules along each link; the feet
     /// are the round foot circles). They touch only the ground, so a limp robot lies on the
     /// floor instead of sinking through it. The shin's capsule ends this far plus one foot
