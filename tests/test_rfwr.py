@@ -398,3 +398,90 @@ def test_invalid_calls_raise_value_error_and_leave_the_model_unchanged(method, a
     with pytest.raises(ValueError, match=message):
         getattr(model, method)(*args)
     assert model.to_bytes() == before
+
+
+def paper_value_function() -> pmrl.RFWR:
+    """The paper's value function: a 20 × 20 grid of fields over (d, ḋ), D = diag(2500, 90),
+    trained a little so that every field has its own local model."""
+    model = pmrl.RFWR(2, 1, [2500.0, 90.0])
+    model.add_grid([-0.2, -1.0], [0.2, 1.0], [20, 20])
+    rng = np.random.default_rng(5)
+    for x in rng.uniform([-0.2, -1.0], [0.2, 1.0], size=(3000, 2)):
+        model.update(x, [np.sin(10 * x[0]) + x[1] ** 2])
+    return model
+
+
+def test_predict_with_gradient_equals_predict_and_gradient_and_finite_differences():
+    model = paper_value_function()
+    assert model.n_rf >= 400
+    rng = np.random.default_rng(6)
+    step = 1e-7
+    for x in np.vstack([rng.uniform([-0.25, -1.2], [0.25, 1.2], size=(50, 2)), [[3.0, -4.0]]]):
+        value, jacobian = model.predict_with_gradient(x)
+        assert value.shape == (1,) and jacobian.shape == (1, 2)
+        np.testing.assert_array_equal(value, model.predict(x))
+        np.testing.assert_array_equal(jacobian, model.gradient(x))
+        numeric = np.column_stack([
+            (model.predict(x + step * e) - model.predict(x - step * e)) / (2 * step)
+            for e in np.eye(2)
+        ])
+        np.testing.assert_allclose(jacobian, numeric, rtol=1e-5, atol=1e-6 * np.abs(jacobian).max())
+
+
+def test_predict_with_gradient_validates_like_predict():
+    model = paper_value_function()
+    for bad, message in (([0.0], "shape"), ([0.0, math.nan], "finite"), ("ab", "x")):
+        with pytest.raises(ValueError, match=message):
+            model.predict_with_gradient(bad)
+    empty_value, empty_jacobian = pmrl.RFWR(2, 3, [1.0, 1.0]).predict_with_gradient([0.5, 0.5])
+    np.testing.assert_array_equal(empty_value, np.zeros(3))
+    np.testing.assert_array_equal(empty_jacobian, np.zeros((3, 2)))
+
+
+@pytest.mark.parametrize("scale", [1e50, 1e100, 1e154, 1e300, 1.7e308])
+def test_issue_15_huge_targets_never_make_the_model_nan_and_it_always_reloads(scale):
+    """Issue 15: RFWR went NaN silently for |y| ≳ 1e154 and could then not be reloaded. Targets
+    beyond 1e100, and updates that would push a field beyond 1e150, are now refused with
+    ValueError and undone, so the model, its predictions and gradients stay finite and it
+    reloads, whatever the targets."""
+    rng = np.random.default_rng(7)
+    model = pmrl.RFWR(2, 1, [25.0, 25.0], forgetting=0.9)
+    refused = 0
+    for _ in range(200):
+        x = rng.normal(0.0, 0.5, 2)
+        y = [rng.choice([-1.0, 1.0]) * scale * rng.uniform(0.1, 1.0)]
+        before = model.to_bytes()
+        try:
+            model.update(x, y)
+        except ValueError as error:
+            assert "y" in str(error)
+            assert model.to_bytes() == before
+            refused += 1
+        prediction, jacobian = model.predict_with_gradient(x)
+        assert np.all(np.isfinite(prediction)) and np.all(np.isfinite(jacobian))
+    reloaded = pmrl.RFWR.from_bytes(model.to_bytes())
+    np.testing.assert_array_equal(reloaded.predict([0.1, 0.2]), model.predict([0.1, 0.2]))
+    if scale <= 1e50:
+        assert refused == 0, "representable targets are learned, not refused"
+    if scale > 1e100:
+        assert refused == 200
+
+
+@pytest.mark.parametrize(
+    ("args", "error"),
+    [((-1, 1, [1.0]), ValueError), ((2**70, 1, [1.0]), ValueError), ((1.5, 1, [1.0]), TypeError)],
+)
+def test_issue_15_bad_sizes_raise_value_or_type_error_not_overflow_error(args, error):
+    with pytest.raises(error, match="n_in"):
+        pmrl.RFWR(*args)
+    with pytest.raises(ValueError, match="representable"):
+        pmrl.RFWR(1, 1, [1.0], p0=10**400)
+
+
+def test_inputs_beyond_1e100_are_refused_not_overflowed():
+    model = paper_value_function()
+    for method in (model.predict, model.gradient, model.predict_with_gradient):
+        with pytest.raises(ValueError, match="1e100"):
+            method([1e101, 0.0])
+    with pytest.raises(ValueError, match="1e100"):
+        model.predict(np.array([[0.0, 0.0], [0.0, -1e200]]))

@@ -70,6 +70,31 @@ impl Error {
     }
 }
 
+/// Largest magnitude of an input or target value, 1e100: the model multiplies inputs by slopes
+/// and metrics and sums over fields, so values up to 1e100 leave 200 decimal orders of
+/// float64 range for those products. Larger values are refused as non-representable rather
+/// than left to overflow into NaN (issue 15).
+pub const MAX_ABS_VALUE: f64 = 1e100;
+
+/// Largest magnitude of a field's local-model or `P` entry after an update (1e150, the square
+/// root of float64's range): products of two such entries stay finite. An update beyond it is
+/// undone and refused.
+pub(crate) const MAX_ABS_FIELD_VALUE: f64 = 1e150;
+
+/// Checks that `values` has `len` entries, all finite and at most [`MAX_ABS_VALUE`] in
+/// magnitude; `name` is used in the error.
+pub(crate) fn check_value_vector(name: &str, values: &[f64], len: usize) -> Result<()> {
+    check_finite_vector(name, values, len)?;
+    if let Some(bad) = values.iter().find(|v| v.abs() > MAX_ABS_VALUE) {
+        return Err(Error::invalid(
+            name,
+            bad,
+            &format!("values of at most {MAX_ABS_VALUE:e} in magnitude"),
+        ));
+    }
+    Ok(())
+}
+
 /// Checks that `values` has `len` entries, all finite; `name` is used in the error.
 pub(crate) fn check_finite_vector(name: &str, values: &[f64], len: usize) -> Result<()> {
     if values.len() != len {

@@ -32,7 +32,7 @@ mod serialise;
 mod update;
 mod workspace;
 
-pub use error::{Error, Result};
+pub use error::{Error, Result, MAX_ABS_VALUE};
 pub use grid::{linspace, MAX_GRID_FIELDS};
 pub use metric::{DistanceMetric, Metric};
 pub use model::Rfwr;

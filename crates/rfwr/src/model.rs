@@ -158,9 +158,10 @@ impl Rfwr {
         (self.n_in() + 1) * (self.n_in() + 1)
     }
 
-    /// Checks that an input point has `n_in` finite values.
+    /// Checks that an input point has `n_in` finite values of at most
+    /// [`crate::error::MAX_ABS_VALUE`] in magnitude.
     pub(crate) fn check_input(&self, name: &str, x: &[f64]) -> Result<()> {
-        check_finite_vector(name, x, self.n_in())
+        crate::error::check_value_vector(name, x, self.n_in())
     }
 
     /// Checks that an output buffer has `len` entries.

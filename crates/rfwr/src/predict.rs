@@ -8,7 +8,7 @@
 //! arithmetic. Every field takes part (only weights below `e⁻³⁵⁴` relative to the nearest
 //! field's, which cannot change a sum that contains 1, are flushed to 0).
 
-use crate::error::{check_finite_vector, Error, Result};
+use crate::error::{check_value_vector, Error, Result};
 use crate::model::Rfwr;
 use crate::params::MAX_DIM;
 use crate::workspace::{lane_dot, lane_dot3, lane_sum};
@@ -35,7 +35,7 @@ impl Rfwr {
                 &format!("a multiple of n_in = {n_in} values"),
             ));
         }
-        check_finite_vector("x", xs, xs.len())?;
+        check_value_vector("x", xs, xs.len())?;
         Self::check_output("out", out, rows * n_out)?;
         for (x, y) in xs.chunks_exact(n_in).zip(out.chunks_exact_mut(n_out)) {
             self.predict_unchecked(x, y);

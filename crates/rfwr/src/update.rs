@@ -28,7 +28,7 @@
 //! Where it does act, it merely stops forgetting what the field has not been shown, which is
 //! what makes it a wind-up guard and not a change of the estimator.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, MAX_ABS_FIELD_VALUE};
 use crate::model::Rfwr;
 use crate::params::MAX_DIM;
 use crate::workspace::{lane_dot, lane_sum, with_buffer, Pass};
@@ -43,13 +43,13 @@ impl Rfwr {
     /// the old `W_k`, `P_k` by eq. 7 (subject to the wind-up guard described in this module)
     /// and `W_k ← W_k + a_k P_k x̃_k e_kᵀ` (eq. 6, new `P_k`).
     ///
-    /// On error (wrong length, NaN or inf, or a target so large that the update overflows
-    /// float64, e.g. |y| near 1e308) the model is unchanged: the fields an update touched are
-    /// journaled and restored if any of them stopped being finite, so a model is always finite
-    /// and always reloads.
+    /// On error (wrong length, NaN or inf, a value beyond [`crate::MAX_ABS_VALUE`], or an
+    /// update that would push a field's entries beyond 1e150) the model is unchanged: the
+    /// fields an update touched are journaled and restored, so a model stays finite, its
+    /// predictions and gradients too, and it always reloads.
     pub fn update(&mut self, x: &[f64], y: &[f64], prediction_before: &mut [f64]) -> Result<()> {
         self.check_input("x", x)?;
-        crate::error::check_finite_vector("y", y, self.n_out())?;
+        crate::error::check_value_vector("y", y, self.n_out())?;
         Self::check_output("prediction_before", prediction_before, self.n_out())?;
         let (n_in, n_out, n) = (self.n_in(), self.n_out(), self.n_rf());
         with_buffer(Pass::len(n_in, n_out, n), |buffer| {
@@ -84,8 +84,11 @@ impl Rfwr {
                 self.push_field(x, prediction_before);
                 self.update_field(n, x, y, 1.0);
             }
-            if journal.fields.iter().all(|&k| self.field_is_finite(k))
-                && (!allocated || self.field_is_finite(n))
+            if journal
+                .fields
+                .iter()
+                .all(|&k| self.field_is_representable(k))
+                && (!allocated || self.field_is_representable(n))
             {
                 return Ok(());
             }
@@ -96,20 +99,22 @@ impl Rfwr {
             Err(Error::invalid(
                 "y",
                 format!("{y:?} at x = {x:?}"),
-                "a target whose update the model can represent in float64 (the update \
-                 overflowed; the model is unchanged)",
+                "a target whose update keeps every field entry within 1e150 (the update \
+                 was undone)",
             ))
         })
     }
 
-    /// Whether field `k`'s local model and `P` are all finite.
-    fn field_is_finite(&self, k: usize) -> bool {
+    /// Whether field `k`'s local model and `P` are all finite and at most
+    /// [`MAX_ABS_FIELD_VALUE`] in magnitude.
+    fn field_is_representable(&self, k: usize) -> bool {
+        let representable = |v: &f64| v.abs() <= MAX_ABS_FIELD_VALUE;
         self.weight_columns
             .iter()
-            .all(|column| column[k].is_finite())
+            .all(|column| representable(&column[k]))
             && self.p_matrices[k * self.p_len()..(k + 1) * self.p_len()]
                 .iter()
-                .all(|v| v.is_finite())
+                .all(representable)
     }
 
     /// Removes the last field (an allocation that is undone).
