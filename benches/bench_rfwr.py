@@ -2,8 +2,9 @@
 
 Run: python benches/bench_rfwr.py [--quick]. Prints a table (µs per call, best of several
 repeats) for the paper's three shapes: the value function (2-D → 1-D, 20 × 20 fields), the
-policy (2-D → 2-D, 20 × 20) and a Poincaré map (4-D → 2-D, 450 fields); and the Python call
-overhead, measured on a one-field model where the Rust work is negligible. Writes nothing.
+policy (2-D → 2-D, 20 × 20) and a Poincaré map (4-D → 2-D, 450 fields), including the fused
+``predict_with_gradient`` against the two calls it replaces; and the Python call overhead,
+measured on a one-field model where the Rust work is negligible. Writes nothing.
 """
 
 from __future__ import annotations
@@ -101,14 +102,19 @@ def bench_shape(name, n_out, D, grid, rng, repeats):
     reference = NumpyRFWR(model)
     inputs = list(rng.uniform(low, high, size=(200, len(D))))
     target = np.full(n_out, 0.5)
-    for op in ["predict", "gradient", "update"]:
-        ours, theirs = getattr(model, op), getattr(reference, op)
-        if op == "update":
-            ours, theirs = (lambda x: model.update(x, target)), (
-                lambda x: reference.update(x, target))
+    both = (lambda x: (model.predict(x), model.gradient(x))), (
+        lambda x: (reference.predict(x), reference.gradient(x)))
+    operations = {
+        "predict": (model.predict, reference.predict),
+        "gradient": (model.gradient, reference.gradient),
+        "predict, gradient": both,
+        "predict_with_gradient": (model.predict_with_gradient, both[1]),
+        "update": ((lambda x: model.update(x, target)), (lambda x: reference.update(x, target))),
+    }
+    for op, (ours, theirs) in operations.items():
         ours_us = per_call_us(ours, inputs, repeats)
         theirs_us = per_call_us(theirs, inputs, repeats)
-        print(f"{name:<26}{model.n_rf:>7}{op:>10}{ours_us:>10.2f}{theirs_us:>10.1f}"
+        print(f"{name:<26}{model.n_rf:>7}{op:>22}{ours_us:>10.2f}{theirs_us:>10.1f}"
               f"{theirs_us / ours_us:>7.0f}x")
 
 
@@ -118,7 +124,7 @@ def main():
     args = parser.parse_args()
     repeats = 3 if args.quick else 7
     rng = np.random.default_rng(0)
-    print(f"{'shape':<26}{'fields':>7}{'op':>10}{'pmrl us':>10}{'numpy us':>10}{'ratio':>8}")
+    print(f"{'shape':<26}{'fields':>7}{'op':>22}{'pmrl us':>10}{'numpy us':>10}{'ratio':>8}")
     for name, n_out, D, grid in shapes():
         bench_shape(name, n_out, D, grid, rng, repeats)
     tiny = pmrl.RFWR(2, 1, [1.0, 1.0])
@@ -129,7 +135,7 @@ def main():
         ("gradient", tiny.gradient, points),
         ("predict, list input", tiny.predict, [p.tolist() for p in points]),
     ]:
-        print(f"{'call overhead (1 field)':<26}{1:>7}{label:>10}"
+        print(f"{'call overhead (1 field)':<26}{1:>7}{label:>22}"
               f"{per_call_us(function, inputs, repeats):>10.2f}")
 
 

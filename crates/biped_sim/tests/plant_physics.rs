@@ -16,9 +16,23 @@ fn swinging_plant(params: BipedParams) -> BipedPlant {
     plant
 }
 
+/// `params` with the joint stops moved out of reach: the swing below hyperextends a knee past
+/// the −0.4 rad stop, whose damping would then dissipate energy that these tests attribute to
+/// the integrator.
+fn free_joints(params: BipedParams) -> BipedParams {
+    BipedParams {
+        hip_min_rad: -3.1,
+        hip_max_rad: 3.1,
+        knee_min_rad: -3.1,
+        knee_max_rad: 3.1,
+        ..params
+    }
+}
+
 /// Largest |E(t) − E(0)| over `steps` steps without torque, J, and the swing energy
-/// E(0) − E(hanging at rest), J.
+/// E(0) − E(hanging at rest), J, with the joint stops out of reach.
 fn energy_drift(params: BipedParams, steps: usize) -> (f64, f64) {
+    let params = free_joints(params);
     let mut plant = swinging_plant(params);
     let rest = BipedPlant::new(params, true).expect("valid params");
     let initial = plant.mechanical_energy_j();

@@ -9,7 +9,7 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 
 use crate::convert::to_array;
-use crate::convert::{derivative_order, Real};
+use crate::convert::{derivative_order, index, Real};
 use crate::errors::{invalid, py_err};
 use crate::minjerk::{vector, MinJerk, ViaArrays};
 
@@ -123,7 +123,18 @@ impl NominalPattern {
 
     /// The same pattern modulating other via-points: indices into ``via_points("hip")`` and
     /// ``via_points("knee")``, each in the swing window ψ ∈ (3π/2, 5π/2) (mod 2π).
-    fn with_selection(&self, hip: Vec<usize>, knee: Vec<usize>) -> PyResult<Self> {
+    fn with_selection(
+        &self,
+        hip: Vec<Bound<'_, PyAny>>,
+        knee: Vec<Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let indices = |values: Vec<Bound<'_, PyAny>>, name: &str| -> PyResult<Vec<usize>> {
+            values
+                .iter()
+                .map(|v| index(v, name, u64::from(u32::MAX)).map(|i| i as usize))
+                .collect()
+        };
+        let (hip, knee) = (indices(hip, "hip")?, indices(knee, "knee")?);
         let inner = self
             .inner
             .clone()

@@ -263,8 +263,14 @@ fn validate(times: &[f64], values: &[f64], boundary: &Boundary) -> Result<()> {
                     "at least one via-point",
                 ));
             }
-            if !(period.is_finite() && period > 0.0) {
-                return Err(Error::invalid("period", period, "a finite period > 0"));
+            // Derivatives divide by up to the fifth power of a segment's length, which must
+            // stay a normal number (a period below about 1e-61 gave NaN).
+            if !(period.is_finite() && period.powi(5) >= f64::MIN_POSITIVE) {
+                return Err(Error::invalid(
+                    "period",
+                    period,
+                    "a finite period > 0 whose fifth power is a normal float (>= 1e-61)",
+                ));
             }
             let span = times[times.len() - 1] - times[0];
             if span >= period {
