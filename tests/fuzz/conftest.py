@@ -1,6 +1,6 @@
 """Hypothesis profiles of the fuzz suite: ``ci`` (the default, a budget of well under a minute
 for the whole suite on a 2-core machine) and ``nightly`` (``HYPOTHESIS_PROFILE=nightly``, about
-forty times as many calls). Every example counts its binding calls so that the suite can report
+fifty times as many calls). Every example counts its binding calls so that the suite can report
 how many it made (``pytest tests/fuzz -s`` prints them)."""
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ _COMMON = {
     "derandomize": False,
     "suppress_health_check": [HealthCheck.too_slow, HealthCheck.data_too_large],
 }
-settings.register_profile("ci", max_examples=40, **_COMMON)
-settings.register_profile("nightly", max_examples=1500, **_COMMON)
+settings.register_profile("ci", max_examples=100, **_COMMON)
+settings.register_profile("nightly", max_examples=5000, **_COMMON)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 

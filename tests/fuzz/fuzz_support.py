@@ -30,12 +30,22 @@ any_number = st.one_of(
     st.booleans(),
 )
 
-junk = st.one_of(any_number, st.none(), st.text(max_size=4), st.binary(max_size=4),
-                 st.lists(st.floats(), max_size=3), st.dictionaries(st.text(max_size=2), st.floats(), max_size=2))
+junk = st.one_of(
+    any_number,
+    st.none(),
+    st.text(max_size=4),
+    st.binary(max_size=4),
+    st.lists(st.floats(), max_size=3),
+    st.dictionaries(st.text(max_size=2), st.floats(), max_size=2),
+)
 """A value of any type a careless caller might pass."""
 
 
-def vectors(length: int | None = None, elements: st.SearchStrategy = st.floats()):
+ANY_FLOAT = st.floats()
+"""Any float, NaN and ±inf included."""
+
+
+def vectors(length: int | None = None, elements: st.SearchStrategy = ANY_FLOAT):
     """Lists of floats (NaN and inf included) of ``length`` or of any length up to 6."""
     if length is None:
         return st.lists(elements, max_size=6)

@@ -78,7 +78,8 @@ def test_state_machine_controller(data):
         return
     for _ in range(data.draw(st.integers(1, 5))):
         reading = data.draw(sensor)
-        check_call(lambda r=reading: machine.tick(**r), lambda: (machine.stance, machine.touchdowns))
+        check_call(lambda r=reading: machine.tick(**r),
+                   lambda: (machine.stance, machine.touchdowns))
 
 
 @given(data=st.data())

@@ -27,7 +27,8 @@ def test_construction_raises_only_value_or_type_error(n_in, n_out, metric, keywo
 
 @given(data=st.data())
 def test_calls_on_a_model_keep_it_finite_and_unchanged_when_rejected(data):
-    model = pmrl.RFWR(2, 2, [2500.0, 90.0], forgetting=data.draw(st.sampled_from([1.0, 0.999, 0.5])))
+    forgetting = data.draw(st.sampled_from([1.0, 0.999, 0.5]))
+    model = pmrl.RFWR(2, 2, [2500.0, 90.0], forgetting=forgetting)
     model.add_grid([-0.2, -1.0], [0.2, 1.0], [4, 4])
     operations = ["predict", "gradient", "predict_with_gradient", "update", "add_rf",
                   "add_grid", "predict_many", "from_bytes"]

@@ -14,6 +14,9 @@ use pyo3::types::{PyBytes, PyTuple};
 use crate::convert::{index, to_array, Array, Real};
 use crate::errors::{invalid, py_err};
 
+/// `(prediction, jacobian)` as numpy arrays of shapes (n_out,) and (n_out, n_in).
+type ValueAndJacobian<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
 /// Batch predictions with at least this many rows release the GIL (≳ 50 µs of work for the
 /// paper's models, far above the cost of releasing and re-acquiring it).
 const DETACH_MIN_ROWS: usize = 32;
@@ -254,7 +257,7 @@ impl PyRfwr {
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    ) -> PyResult<ValueAndJacobian<'py>> {
         let (n_in, n_out) = (self.model.n_in(), self.model.n_out());
         let x = Self::point(py, x, "x", n_in)?;
         let mut value = [0.0; MAX_DIM];
