@@ -60,6 +60,18 @@ fn asarray_float64(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
         .map(|f| f.bind(py))
 }
 
+/// `repr(obj)` for a message, cut to its first 40 characters (a huge int has thousands).
+fn short_repr(obj: &Bound<'_, PyAny>) -> String {
+    const MAX_CHARS: usize = 40;
+    let text = obj.repr().map_or_else(|_| "?".into(), |r| r.to_string());
+    let length = text.chars().count();
+    if length <= MAX_CHARS {
+        return text;
+    }
+    let head: String = text.chars().take(MAX_CHARS).collect();
+    format!("{head}... ({length} characters)")
+}
+
 /// A float argument. Python ints too large for a float raise `OverflowError` in plain `f64`
 /// extraction; this raises `ValueError` naming the value instead (a non-number stays a
 /// `TypeError`).
@@ -74,7 +86,7 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Real {
             if err.is_instance_of::<PyOverflowError>(obj.py()) {
                 invalid(
                     "argument",
-                    obj.repr().map_or_else(|_| "?".into(), |r| r.to_string()),
+                    short_repr(&obj),
                     "a number representable as a float",
                 )
             } else {
@@ -96,11 +108,11 @@ pub(crate) fn index(obj: &Bound<'_, PyAny>, name: &str, max: u64) -> PyResult<u6
     }
     let value = obj.extract::<u64>().map_err(|err| {
         if err.is_instance_of::<PyOverflowError>(obj.py()) {
-            invalid(name, obj, &expected)
+            invalid(name, short_repr(obj), &expected)
         } else {
             PyTypeError::new_err(format!(
                 "invalid {name}: got {} of type {}, expected {expected}",
-                obj.repr().map_or_else(|_| "?".into(), |r| r.to_string()),
+                short_repr(obj),
                 obj.get_type()
                     .name()
                     .map_or_else(|_| "?".into(), |n| n.to_string())
