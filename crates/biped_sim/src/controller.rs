@@ -161,25 +161,46 @@ impl WalkingController {
     /// finite and in [0, T/2)), and returns the joint torques, N·m, `[hip_L, knee_L, hip_R,
     /// knee_R]`. A section crossed in this tick ends the active modulation (its half cycle is
     /// over) and is reported by [`Self::section_crossed`]. On an error (non-finite reading,
-    /// bad `dt_s`) the state is unchanged.
+    /// bad `dt_s`, a reading so extreme that the PD torques overflow) the state is unchanged.
     pub fn tick(&mut self, reading: &SensorReading, dt_s: f64) -> Result<[f64; 4]> {
         self.check(reading, dt_s)?;
+        let saved = (
+            self.stance.clone(),
+            self.oscillator.clone(),
+            self.section_crossed,
+            self.last_section,
+        );
         let touchdown = self.stance.update(reading.foot_contact, dt_s);
         self.section_crossed = self.oscillator.step(dt_s, touchdown);
+        let mut ended = None;
         if let Some(section) = self.section_crossed {
-            self.modulation = None;
+            ended = self.modulation.take();
             self.last_section = Some(SectionCrossing {
                 section,
                 time_s: reading.time_s,
             });
         }
         let desired = self.desired(self.oscillator.phase_rad(), 0);
-        Ok(self.params.pd.torques(
+        let torques = self.params.pd.torques(
             &desired,
             &reading.joint_angles_rad,
             &reading.joint_velocities_rad_s,
             self.stance.stance(),
-        ))
+        );
+        if torques.iter().all(|t| t.is_finite()) {
+            return Ok(torques);
+        }
+        // Extreme (finite) readings overflowed the PD law: refuse them, as nothing happened.
+        (
+            self.stance,
+            self.oscillator,
+            self.section_crossed,
+            self.last_section,
+        ) = saved;
+        if ended.is_some() {
+            self.modulation = ended;
+        }
+        Err(overflowing_reading(&torques))
     }
 
     fn check(&self, reading: &SensorReading, dt_s: f64) -> Result<()> {
@@ -322,4 +343,13 @@ impl WalkingController {
             last_section: self.last_section,
         }
     }
+}
+
+/// The error for a reading whose PD torques (`torques`, N·m) overflowed to a non-finite value.
+pub(crate) fn overflowing_reading(torques: &[f64; 4]) -> Error {
+    Error::invalid(
+        "reading",
+        format!("joint angles and velocities giving PD torques {torques:?} N·m"),
+        "readings whose PD torques are finite (physical joint angles and velocities)",
+    )
 }

@@ -247,11 +247,16 @@ fn validate(times: &[f64], values: &[f64], boundary: &Boundary) -> Result<()> {
             "finite via-point times and values",
         ));
     }
-    if let Some(pair) = times.windows(2).find(|w| w[1] <= w[0]) {
+    // Derivatives divide by up to the fifth power of a segment's length, which must stay a
+    // normal number (segments below about 1e-61 gave NaN).
+    if let Some(pair) = times
+        .windows(2)
+        .find(|w| !(w[1] > w[0] && (w[1] - w[0]).powi(5) >= f64::MIN_POSITIVE))
+    {
         return Err(Error::invalid(
             "times",
             format!("{} followed by {}", pair[0], pair[1]),
-            "strictly increasing times",
+            "strictly increasing times, at least 1e-61 apart",
         ));
     }
     match *boundary {
@@ -263,8 +268,7 @@ fn validate(times: &[f64], values: &[f64], boundary: &Boundary) -> Result<()> {
                     "at least one via-point",
                 ));
             }
-            // Derivatives divide by up to the fifth power of a segment's length, which must
-            // stay a normal number (a period below about 1e-61 gave NaN).
+            // The same bound for the period, the wrap-around segment's scale.
             if !(period.is_finite() && period.powi(5) >= f64::MIN_POSITIVE) {
                 return Err(Error::invalid(
                     "period",

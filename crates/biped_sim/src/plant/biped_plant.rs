@@ -145,8 +145,8 @@ impl BipedPlant {
     /// hanging mode `(q[0], q[1])` is where the hip is pinned and `qd[0..2]` must be zero.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a non-finite value, or a hip velocity while hanging;
-    /// nothing changes then.
+    /// [`Error::InvalidParameter`] for a non-finite value, a velocity beyond the parameters'
+    /// speed bounds, or a hip velocity while hanging; nothing changes then.
     pub fn set_state(&mut self, q: &Coordinates, qd: &Coordinates) -> Result<()> {
         if let Some(bad) = q.iter().find(|v| !v.is_finite()) {
             return Err(Error::invalid("q", bad, "finite values"));
@@ -154,6 +154,19 @@ impl BipedPlant {
         if let Some(bad) = qd.iter().find(|v| !v.is_finite()) {
             return Err(Error::invalid("qd", bad, "finite values"));
         }
+        check_state(&self.params, q, qd, self.time_s()).map_err(|err| match err {
+            Error::PhysicalBoundExceeded {
+                quantity,
+                value,
+                bound,
+                ..
+            } => Error::invalid(
+                "qd",
+                format!("a {quantity} of {value}"),
+                &format!("speeds within {bound}"),
+            ),
+            other => other,
+        })?;
         if self.hanging && (qd[0] != 0.0 || qd[1] != 0.0) {
             return Err(Error::invalid(
                 "qd",

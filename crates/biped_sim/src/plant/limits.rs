@@ -57,7 +57,7 @@ pub(crate) fn check_state(
         return Err(Error::PhysicalBoundExceeded {
             time_s,
             quantity: "hip speed".to_owned(),
-            value: format!("{hip_speed} m/s"),
+            value: format!("{} m/s", readable(hip_speed)),
             bound: format!("max_hip_speed_m_s = {} m/s", params.max_hip_speed_m_s),
         });
     }
@@ -67,7 +67,7 @@ pub(crate) fn check_state(
             return Err(Error::PhysicalBoundExceeded {
                 time_s,
                 quantity: format!("{} speed", JOINT_NAMES[j]),
-                value: format!("{speed} rad/s"),
+                value: format!("{} rad/s", readable(speed)),
                 bound: format!(
                     "max_joint_speed_rad_s = {} rad/s",
                     params.max_joint_speed_rad_s
@@ -76,4 +76,14 @@ pub(crate) fn check_state(
         }
     }
     Ok(())
+}
+
+/// `value` for a message: plain up to 1e6, in scientific notation above (a diverged speed can
+/// have hundreds of digits).
+fn readable(value: f64) -> String {
+    if value.abs() < 1e6 {
+        format!("{value:.1}")
+    } else {
+        format!("{value:.3e}")
+    }
 }

@@ -225,7 +225,8 @@ impl StateMachineController {
     /// `[hip_L, knee_L, hip_R, knee_R]`) and whether a touchdown happened in this tick.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a non-finite reading (the state is then unchanged).
+    /// [`Error::InvalidParameter`] for a non-finite reading, or one so extreme that the PD
+    /// torques overflow (the state is then unchanged).
     pub fn tick(&mut self, reading: &SensorReading) -> Result<([f64; 4], bool)> {
         if let Some(bad) = reading
             .joint_angles_rad
@@ -236,6 +237,7 @@ impl StateMachineController {
         {
             return Err(Error::invalid("reading", bad, "finite values"));
         }
+        let saved = self.clone();
         let swing = self.stance.other();
         let contact = reading.foot_contact[swing.index()];
         let swung_long_enough = reading.time_s - self.swing_start_s >= self.params.min_swing_time_s;
@@ -267,6 +269,10 @@ impl StateMachineController {
             &reading.joint_velocities_rad_s,
             self.stance,
         );
+        if torques.iter().any(|t| !t.is_finite()) {
+            *self = saved;
+            return Err(crate::controller::overflowing_reading(&torques));
+        }
         Ok((torques, touchdown))
     }
 }
