@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::to_array;
-use crate::errors::{invalid, sim_error};
+use crate::errors::{invalid, py_err};
 use crate::walker::{config_dict, config_from};
 
 /// Registers the tick-level classes in the native module.
@@ -47,7 +47,7 @@ impl TickWalker {
     #[pyo3(signature = (config=None, *, preset="simulation"))]
     fn new(py: Python<'_>, config: Option<&Bound<'_, PyDict>>, preset: &str) -> PyResult<Self> {
         let config = config_from(preset, config)?;
-        let inner = py.detach(|| CoreWalker::new(config)).map_err(sim_error)?;
+        let inner = py.detach(|| CoreWalker::new(config)).map_err(py_err)?;
         Ok(Self { inner })
     }
 
@@ -67,7 +67,7 @@ impl TickWalker {
     /// ValueError for `reward = "survival"`, which needs the walking controller's half cycles.
     #[pyo3(signature = (seed=0))]
     fn reset(&mut self, seed: u64) -> PyResult<TickResult> {
-        let result = self.inner.reset_ticks(seed).map_err(sim_error)?;
+        let result = self.inner.reset_ticks(seed).map_err(py_err)?;
         Ok(TickResult { inner: result })
     }
 
@@ -110,7 +110,7 @@ impl TickWalker {
         let inner = &mut self.inner;
         let result = py
             .detach(|| inner.step_ticks(&command, ticks))
-            .map_err(sim_error)?;
+            .map_err(py_err)?;
         Ok(TickResult { inner: result })
     }
 }

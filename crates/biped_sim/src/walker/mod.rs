@@ -21,10 +21,10 @@ mod trace;
 
 pub use config::{
     action_name, pattern_name, reward_name, ActionKind, ConfigEntry, ConfigValue, PatternSource,
-    RewardKind, WalkerConfig,
+    RewardKind, WalkerConfig, MAX_PERIOD_S, MAX_TRIAL_STEPS, MAX_TRIAL_TICKS,
 };
 pub use push::{HipPush, HipPushes, MAX_PUSHES};
 pub use result::SectionResult;
 pub use reward::{OptionReturn, RewardFunction, RewardTerms};
-pub use simulated::{TickCommand, TickResult, Walker};
+pub use simulated::{TickCommand, TickResult, Walker, MAX_ACTION_RAD};
 pub use trace::Trace;
