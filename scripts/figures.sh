@@ -34,7 +34,8 @@ echo "== pmrl reproduce --preset sim --seed 20 --seeds $SEEDS (multi-seed figure
 pmrl reproduce --preset sim --seed 20 --seeds "$SEEDS" --out "$RUNS/reproduce-sim"
 cp "$RUNS/reproduce-sim/curves.png" "$IMAGES/reproduce_sim.png"
 cp "$RUNS/reproduce-sim/summary.csv" "$IMAGES/reproduce_sim_summary.csv"
-python3 -c 'import sys; from pmrl.report import multi_seed_figures; multi_seed_figures(sys.argv[1], sys.argv[2])' \
-    "$IMAGES/sim" "$RUNS/reproduce-sim/summary.json"
+for figure in curves final_distance rf_counts; do
+    cp "$RUNS/reproduce-sim/$figure.png" "$RUNS/reproduce-sim/$figure.csv" "$IMAGES/sim/"
+done
 
 echo "== done: images in $IMAGES"

@@ -281,21 +281,23 @@ class PoincareLearner:
         changes the reward earned during the option (the torque cost above all) and the risk of
         falling within it, so under it a gait may grow costlier at unchanged speed.
         """
-        poincare_map = self._maps[section]
         z = np.concatenate([x, action])
-        predicted_next = poincare_map.predict(z)
-        value_gradient = np.asarray(self._value.gradient(predicted_next))
-        action_jacobian = np.asarray(poincare_map.gradient(z))[:, STATE_DIM:]
-        state_term = (value_gradient @ action_jacobian)[0]
+        # One fused call per model: the prediction and the Jacobian of the same pass.
+        predicted_next, map_jacobian = self._maps[section].predict_with_gradient(z)
+        if self._config.policy_gradient != "q":
+            value_gradient = np.asarray(self._value.gradient(predicted_next))
+        else:
+            next_value_array, value_gradient = self._value.predict_with_gradient(predicted_next)
+        state_term = (value_gradient @ np.asarray(map_jacobian)[:, STATE_DIM:])[0]
         if not self._outcomes:
             return state_term
-        outcome = self._outcomes[section]
+        outcome, outcome_jacobian = self._outcomes[section].predict_with_gradient(z)
+        slopes = np.asarray(outcome_jacobian)[:, STATE_DIM:]
         if self._config.policy_gradient == "value_cost":
-            return state_term + np.asarray(outcome.gradient(z))[0, STATE_DIM:]
-        reward, discount = np.asarray(outcome.predict(z))
-        reward_slope, discount_slope = np.asarray(outcome.gradient(z))[:, STATE_DIM:]
-        next_value = float(self._value.predict(predicted_next)[0])
-        return reward_slope + discount * state_term + next_value * discount_slope
+            return state_term + slopes[0]
+        _, discount = np.asarray(outcome)
+        next_value = float(next_value_array[0])
+        return slopes[0] + discount * state_term + next_value * slopes[1]
 
     def rf_counts(self) -> dict[str, int]:
         """Receptive fields allocated per model: ``{value, policy, map1, map2}``."""

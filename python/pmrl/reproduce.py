@@ -25,7 +25,7 @@ from typing import Any
 
 from pmrl.config import Config
 from pmrl.report._files import atomic_open, write_csv
-from pmrl.trainer import TRIALS_NAME, train
+from pmrl.trainer import train
 
 SUMMARY_JSON = "summary.json"
 SUMMARY_CSV = "summary.csv"
@@ -228,10 +228,7 @@ def _write_summary(out: Path, summaries: Sequence[SeedSummary]) -> None:
             for s in summaries
         ),
     )
-    from pmrl.report import multi_seed_curves  # matplotlib: imported only to draw
+    from pmrl.report import multi_seed_figures  # matplotlib: imported only to draw
 
-    multi_seed_curves(
-        {s.seed: Path(s.run_dir) / TRIALS_NAME for s in summaries},
-        out / CURVES_NAME,
-        title=f"Learning curves of {len(summaries)} seeds",
-    )
+    # curves.png (Fig. 5 / 11), final_distance.png and rf_counts.png, each with its CSV.
+    multi_seed_figures(out, out / SUMMARY_JSON)
