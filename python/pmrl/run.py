@@ -303,7 +303,12 @@ class Run:
         """
         walker = _TracingWalker(self.make_walker(conditions), trace=trace)
         reset = self.final_evaluation_seed() if seed is None else int(seed)
-        outcome = run_trial(walker, self.policy(policy), seed=reset)  # type: ignore[arg-type]
+        outcome = run_trial(
+            walker,
+            self.policy(policy),  # type: ignore[arg-type]
+            seed=reset,
+            min_speed_m_s=self.config.trial.min_speed_m_s,
+        )
         return walker.walk(outcome)
 
     def episode_seed(self, episode: int) -> int:
@@ -331,10 +336,16 @@ class Run:
         walker = self.make_walker()
         for earlier in range(1, trial):
             seed = reset_seed(self.seed, earlier)
-            run_trial(walker, learner, seed=seed, sigma=self.config.schedule(earlier), rng=rng)
+            run_trial(
+                walker, learner, seed=seed, sigma=self.config.schedule(earlier), rng=rng,
+                min_speed_m_s=self.config.trial.min_speed_m_s,
+            )
         tracing = _TracingWalker(walker)
         seed = reset_seed(self.seed, trial)
-        outcome = run_trial(tracing, learner, seed=seed, sigma=self.config.schedule(trial), rng=rng)
+        outcome = run_trial(
+            tracing, learner, seed=seed, sigma=self.config.schedule(trial), rng=rng,
+            min_speed_m_s=self.config.trial.min_speed_m_s,
+        )
         return tracing.walk(outcome)
 
 
