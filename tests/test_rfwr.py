@@ -485,3 +485,17 @@ def test_inputs_beyond_1e100_are_refused_not_overflowed():
             method([1e101, 0.0])
     with pytest.raises(ValueError, match="1e100"):
         model.predict(np.array([[0.0, 0.0], [0.0, -1e200]]))
+
+
+def test_a_field_centre_beyond_the_value_bound_is_refused():
+    """The fuzz suite found it: a field added at 2e306 (finite, but past the 1e100 bound that
+    inputs and targets already had) made ``gradient`` return NaN. Centres and grid corners are
+    bounded like inputs now, and the model is left as it was."""
+    model = pmrl.RFWR(2, 2, [1.0, 2.0])
+    with pytest.raises(ValueError, match="center"):
+        model.add_rf([0.0, 1.9974368165136844e306])
+    with pytest.raises(ValueError, match="high"):
+        model.add_grid([0.0, 0.0], [1.0, 1e200], [2, 2])
+    assert model.n_rf == 0
+    model.add_rf([0.0, 0.0])
+    assert np.all(np.isfinite(model.gradient([0.0, 0.0])))

@@ -11,11 +11,12 @@ from hypothesis import HealthCheck, settings
 
 _COMMON = {
     "deadline": None,
-    "derandomize": False,
     "suppress_health_check": [HealthCheck.too_slow, HealthCheck.data_too_large],
 }
-settings.register_profile("ci", max_examples=100, **_COMMON)
-settings.register_profile("nightly", max_examples=5000, **_COMMON)
+# CI draws the same examples on every run (a test suite that passes or fails by chance is no
+# test); the nightly profile explores fresh ones each time.
+settings.register_profile("ci", max_examples=100, derandomize=True, **_COMMON)
+settings.register_profile("nightly", max_examples=5000, derandomize=False, **_COMMON)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 

@@ -1,6 +1,6 @@
 //! Evenly spaced centres: `numpy.linspace` per dimension and their Cartesian product.
 
-use crate::error::{check_finite_vector, Error, Result};
+use crate::error::{check_value_vector, Error, Result};
 
 /// `count` evenly spaced values from `low` to `high` inclusive, bit-identical to
 /// `numpy.linspace(low, high, count)` (same formula: `i·step + low`, last value `high`, and the
@@ -37,8 +37,8 @@ pub(crate) fn grid_points(
     high: &[f64],
     counts: &[usize],
 ) -> Result<Vec<f64>> {
-    check_finite_vector("low", low, n)?;
-    check_finite_vector("high", high, n)?;
+    check_value_vector("low", low, n)?;
+    check_value_vector("high", high, n)?;
     if counts.len() != n {
         return Err(Error::invalid(
             "counts",

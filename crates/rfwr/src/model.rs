@@ -1,6 +1,6 @@
 //! The RFWR model: receptive fields stored by column, and their construction.
 
-use crate::error::{check_finite_vector, Error, Result};
+use crate::error::{Error, Result};
 use crate::grid::grid_points;
 use crate::params::Params;
 
@@ -97,7 +97,7 @@ impl Rfwr {
     /// — the same field eq. 8 would allocate, so the prediction at `center` is unchanged.
     /// Returns its index. The paper's Poincaré maps start from one field at the origin.
     pub fn add_rf(&mut self, center: &[f64]) -> Result<usize> {
-        check_finite_vector("center", center, self.n_in())?;
+        self.check_input("center", center)?;
         let mut intercept = [0.0; crate::MAX_DIM];
         let intercept = &mut intercept[..self.n_out()];
         self.predict_unchecked(center, intercept);
