@@ -136,3 +136,23 @@ pub(crate) fn derivative_order(obj: Option<&Bound<'_, PyAny>>) -> PyResult<usize
         index(obj, "deriv", MAX_DERIVATIVE).map(|order| order as usize)
     })
 }
+
+/// Four per-joint values (gains, torques, targets) from one number for every joint or a
+/// length-4 array-like in [hip_L, knee_L, hip_R, knee_R] order.
+pub(crate) fn per_joint(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+) -> PyResult<[f64; biped_sim::JOINT_COUNT]> {
+    use biped_sim::JOINT_COUNT;
+    let array = to_array(py, obj, name)?;
+    match array.shape.as_slice() {
+        [] => Ok([array.data[0]; JOINT_COUNT]),
+        [JOINT_COUNT] => Ok(std::array::from_fn(|j| array.data[j])),
+        shape => Err(invalid(
+            name,
+            format!("an array of shape {shape:?}"),
+            "a number or shape (4,) in [hip_L, knee_L, hip_R, knee_R] order",
+        )),
+    }
+}

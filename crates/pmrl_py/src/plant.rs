@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::controller::leg;
-use crate::convert::{to_array, Real};
+use crate::convert::{per_joint, to_array, Real};
 use crate::errors::{invalid, py_err};
 use crate::signals::detach_interruptible;
 
@@ -63,20 +63,6 @@ fn fixed<const N: usize>(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> 
     let mut out = [0.0; N];
     out.copy_from_slice(&array.data);
     Ok(out)
-}
-
-/// Per-joint gains from a scalar or a length-4 array-like.
-fn gains(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; JOINT_COUNT]> {
-    let array = to_array(py, obj, name)?;
-    match array.shape.as_slice() {
-        [] => Ok([array.data[0]; JOINT_COUNT]),
-        [JOINT_COUNT] => Ok(std::array::from_fn(|j| array.data[j])),
-        shape => Err(invalid(
-            name,
-            format!("an array of shape {shape:?}"),
-            "a number or shape (4,)",
-        )),
-    }
 }
 
 #[pymethods]
@@ -183,8 +169,8 @@ impl BipedSim {
                 ))
             }
         };
-        let kp = gains(py, kp, "kp")?;
-        let kd = gains(py, kd, "kd")?;
+        let kp = per_joint(py, kp, "kp")?;
+        let kd = per_joint(py, kd, "kd")?;
         let targets: Vec<[f64; JOINT_COUNT]> = array
             .data
             .chunks_exact(JOINT_COUNT)

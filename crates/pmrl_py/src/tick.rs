@@ -2,13 +2,12 @@
 //! by an outside policy (`biped_sim::walker::Walker::step_ticks`), for `pmrl/Biped-v0`.
 
 use biped_sim::walker::{TickCommand, TickResult as CoreResult, Walker as CoreWalker};
-use biped_sim::JOINT_COUNT;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::to_array;
-use crate::errors::{invalid, py_err};
+use crate::convert::per_joint;
+use crate::errors::py_err;
 use crate::walker::{config_dict, config_from};
 
 /// Registers the tick-level classes in the native module.
@@ -16,20 +15,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<TickWalker>()?;
     m.add_class::<TickResult>()?;
     Ok(())
-}
-
-/// Four joint values from a number (all joints) or a length-4 array-like.
-fn joints(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; JOINT_COUNT]> {
-    let array = to_array(py, obj, name)?;
-    match array.shape.as_slice() {
-        [] => Ok([array.data[0]; JOINT_COUNT]),
-        [JOINT_COUNT] => Ok(std::array::from_fn(|j| array.data[j])),
-        shape => Err(invalid(
-            name,
-            format!("an array of shape {shape:?}"),
-            "a number or shape (4,) in [hip_L, knee_L, hip_R, knee_R] order",
-        )),
-    }
 }
 
 /// The simulated walker's plant, reward, fall test and time limit without its walking
@@ -80,7 +65,7 @@ impl TickWalker {
         tau: &Bound<'_, PyAny>,
         ticks: u32,
     ) -> PyResult<TickResult> {
-        let command = TickCommand::Torques(joints(py, tau, "tau")?);
+        let command = TickCommand::Torques(per_joint(py, tau, "tau")?);
         self.step(py, command, ticks)
     }
 
@@ -96,9 +81,9 @@ impl TickWalker {
         ticks: u32,
     ) -> PyResult<TickResult> {
         let command = TickCommand::PdTargets {
-            targets_rad: joints(py, targets, "targets")?,
-            position_gain_n_m_per_rad: joints(py, kp, "kp")?,
-            velocity_gain_n_m_s_per_rad: joints(py, kd, "kd")?,
+            targets_rad: per_joint(py, targets, "targets")?,
+            position_gain_n_m_per_rad: per_joint(py, kp, "kp")?,
+            velocity_gain_n_m_s_per_rad: per_joint(py, kd, "kd")?,
         };
         self.step(py, command, ticks)
     }
