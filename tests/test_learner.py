@@ -402,8 +402,13 @@ def test_checkpoint_round_trip_is_bit_identical_and_continues_identically() -> N
 
 def test_checkpoint_formats_and_shapes_are_checked() -> None:
     state = PoincareLearner().to_dict()
-    with pytest.raises(ValueError, match="format = 2"):
-        PoincareLearner.from_dict({**state, "format": 2})
+    with pytest.raises(ValueError, match="format = 3"):
+        PoincareLearner.from_dict({**state, "format": 3})
+    # Format 1 (before the learned exploration scale) is read with the scale at its start.
+    old = {k: v for k, v in state.items() if k != "exploration_log_scale"}
+    np.testing.assert_array_equal(
+        PoincareLearner.from_dict({**old, "format": 1}).exploration_scale, [1.0, 1.0]
+    )
     robot = PoincareLearner(
         replace(
             LearnerConfig(),
@@ -435,6 +440,13 @@ MALFORMED_STATES = {
                       ValueError, "RFWR"),
     "unknown model": (lambda state: {**state, "models": {**state["models"], "extra": b""}},
                       ValueError, r"models \['extra'\]"),
+    "scale missing": (lambda state: {k: v for k, v in state.items()
+                                     if k != "exploration_log_scale"}, TypeError,
+                      "exploration_log_scale is a NoneType"),
+    "scale too short": (lambda state: {**state, "exploration_log_scale": [0.0]}, ValueError,
+                        r"exploration_log_scale = \[0.0\]"),
+    "scale outside bounds": (lambda state: {**state, "exploration_log_scale": [0.0, 5.0]},
+                             ValueError, "numbers in"),
 }
 
 
@@ -499,3 +511,58 @@ def test_bad_act_arguments_are_rejected_without_drawing() -> None:
     assert rng.standard_normal() == np.random.default_rng(0).standard_normal()
     with pytest.raises(TypeError, match="config = "):
         PoincareLearner({"p0": 1.0})  # type: ignore[arg-type]
+
+
+LEARNED_SIGMA = replace(
+    ONE_FIELD, sigma_learning_rate=0.5, sigma_scale_min=0.2, sigma_scale_max=2.0
+)
+
+
+def gaussian_log_density(u: float, mean: float, sigma: float) -> float:
+    return -0.5 * ((u - mean) / sigma) ** 2 - math.log(sigma) - 0.5 * math.log(2 * math.pi)
+
+
+def test_learned_sigma_steps_along_the_gaussian_log_sigma_gradient() -> None:
+    """ℓ moves by η·δ·∂log π(u|x)/∂log σ; the reference derivative is a finite difference of the
+    Gaussian log density, δ the reward (V = 0 and a fall: no bootstrap)."""
+    learner = PoincareLearner(LEARNED_SIGMA)
+    x, u, sigma, reward = np.array([0.0, 0.1]), np.array([0.03, -0.005]), 0.02, -0.4
+    learner.learn(SectionTransition(x, 0, u, reward, 0.9, None, fell=True, sigma=sigma))
+    h = 1e-6
+    expected = []
+    for ui in u:
+        slope = (
+            gaussian_log_density(ui, 0.0, sigma * math.exp(h))
+            - gaussian_log_density(ui, 0.0, sigma * math.exp(-h))
+        ) / (2 * h)
+        expected.append(min(max(0.5 * reward * slope, math.log(0.2)), math.log(2.0)))
+    np.testing.assert_allclose(np.log(learner.exploration_scale), expected, rtol=1e-6)
+    assert learner.exploration_scale[0] < 1 < learner.exploration_scale[1], (
+        "noise that cost return shrinks σ; a small deviation that cost return widens it"
+    )
+
+
+def test_learned_sigma_is_bounded_and_scales_the_exploration() -> None:
+    learner = PoincareLearner(LEARNED_SIGMA)
+    x = np.array([0.0, 0.1])
+    for _ in range(50):
+        learner.learn(SectionTransition(x, 0, [0.5, 0.5], -1.0, 0.9, None, fell=True, sigma=0.01))
+    np.testing.assert_allclose(learner.exploration_scale, [0.2, 0.2])
+    rng, twin = np.random.default_rng(3), np.random.default_rng(3)
+    u = learner.act(x, 0.05, rng)
+    np.testing.assert_array_equal(u, 0.05 * learner.exploration_scale * twin.standard_normal(2))
+    # A greedy option (σ = 0) and a learner with η = 0 leave the scale alone.
+    learner.learn(SectionTransition(x, 0, [0.0, 0.0], 1.0, 0.9, [0.0, 0.1], fell=False))
+    np.testing.assert_allclose(learner.exploration_scale, [0.2, 0.2])
+    paper = PoincareLearner(ONE_FIELD)
+    paper.learn(SectionTransition(x, 0, [0.5, 0.5], -1.0, 0.9, None, fell=True, sigma=0.01))
+    np.testing.assert_array_equal(paper.exploration_scale, [1.0, 1.0])
+
+
+def test_learned_sigma_survives_the_checkpoint() -> None:
+    learner = PoincareLearner(replace(LearnerConfig(), sigma_learning_rate=0.3))
+    x = np.array([0.0, 0.1])
+    learner.learn(SectionTransition(x, 0, [0.1, -0.1], -0.5, 0.9, None, fell=True, sigma=0.05))
+    restored = PoincareLearner.from_dict(pickle.loads(pickle.dumps(learner.to_dict())))
+    np.testing.assert_array_equal(restored.exploration_scale, learner.exploration_scale)
+    assert not np.array_equal(learner.exploration_scale, [1.0, 1.0])

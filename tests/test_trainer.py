@@ -160,8 +160,11 @@ class InterruptingWalker:
         return self._walker.run_option(u)
 
 
-def test_ctrl_c_saves_the_last_complete_trial_and_resume_is_bit_identical(tmp_path: Path) -> None:
-    config = short_config(**{"trial.n_trials": 4})
+@pytest.mark.parametrize("learner_overrides", [{}, {"learner.sigma_learning_rate": 0.5}])
+def test_ctrl_c_saves_the_last_complete_trial_and_resume_is_bit_identical(
+    tmp_path: Path, learner_overrides: dict[str, float]
+) -> None:
+    config = short_config(**{"trial.n_trials": 4, **learner_overrides})
     whole = train(config, out_dir=tmp_path, run_name="whole", progress=False)
     options_before_trial_3 = sum(r.options for r in whole.records[:2])
     # Interrupt inside trial 3 (the greedy evaluation walks only after the last trial).
@@ -173,7 +176,9 @@ def test_ctrl_c_saves_the_last_complete_trial_and_resume_is_bit_identical(tmp_pa
     assert _checkpoint.load(tmp_path / "cut")["completed_trials"] == 2
 
     resumed = train(resume=tmp_path / "cut", progress=False)
-    assert model_bytes(resumed.learner) == model_bytes(whole.learner)
+    assert resumed.learner.to_dict() == whole.learner.to_dict()
+    if learner_overrides:
+        assert not np.array_equal(whole.learner.exploration_scale, [1.0, 1.0]), "σ was learned"
     assert reproducible(read_rows(tmp_path / "cut" / "trials.csv")) == reproducible(
         read_rows(tmp_path / "whole" / "trials.csv")
     )

@@ -22,8 +22,11 @@ from pmrl.learner_config import STATE_DIM, LearnerConfig
 SECTION_NAMES = ("phi=pi/2", "phi=3pi/2")
 """Section ids as used by :class:`SectionTransition`: 0 is φ = π/2, 1 is φ = 3π/2."""
 
-CHECKPOINT_FORMAT = 1
-"""Version of the dict written by :meth:`PoincareLearner.to_dict`; other versions are refused."""
+CHECKPOINT_FORMAT = 2
+"""Version of the dict written by :meth:`PoincareLearner.to_dict`. Format 1 (before the learned
+exploration scale) is still read, with the scale at its start; other versions are refused."""
+
+_READABLE_FORMATS = (1, 2)
 
 _MODEL_NAMES = ("value", "policy", "map1", "map2")
 _OUTCOME_NAMES = ("outcome1", "outcome2")
@@ -55,7 +58,9 @@ class SectionTransition:
     mid-option on a time limit must not report that partial option as a transition. A transition
     that is both ``fell`` and ``timed_out`` is treated as a fall. ``torque_cost`` is the option's
     undiscounted torque term of the reward (≤ 0, eq. 12), used only by ``policy_gradient =
-    "value_cost"``.
+    "value_cost"``. ``sigma`` is the σ the trainer passed to :meth:`PoincareLearner.act` for this
+    option (the schedule's; 0 for a greedy action); with ``sigma_learning_rate > 0`` the learner
+    learns its exploration scale from it.
     """
 
     x: NDArray[np.float64]
@@ -67,6 +72,7 @@ class SectionTransition:
     fell: bool
     timed_out: bool
     torque_cost: float
+    sigma: float
 
     def __init__(
         self,
@@ -79,6 +85,7 @@ class SectionTransition:
         fell: bool,
         timed_out: bool = False,
         torque_cost: float = 0.0,
+        sigma: float = 0.0,
     ) -> None:
         if section not in (0, 1) or isinstance(section, bool):
             raise ValueError(f"section = {section!r}: expected 0 (φ = π/2) or 1 (φ = 3π/2)")
@@ -91,6 +98,8 @@ class SectionTransition:
         for name, number in (("reward", reward), ("torque_cost", torque_cost)):
             if not math.isfinite(number):
                 raise ValueError(f"{name} = {number!r}: expected a finite number")
+        if not (math.isfinite(sigma) and sigma >= 0):
+            raise ValueError(f"sigma = {sigma!r}: expected a finite number >= 0")
         if not (math.isfinite(discount) and 0 < discount <= 1):
             raise ValueError(f"discount = {discount!r}: expected γ^(t_T − t) in (0, 1]")
         if x_next is None and not fell:
@@ -105,6 +114,7 @@ class SectionTransition:
             "fell": bool(fell),
             "timed_out": bool(timed_out),
             "torque_cost": float(torque_cost),
+            "sigma": float(sigma),
         }
         for name, value in fields.items():
             object.__setattr__(self, name, value)
@@ -150,6 +160,8 @@ class PoincareLearner:
         self._outcomes = (self._map_model(outputs), self._map_model(outputs)) if outputs else ()
         self._low = np.array(c.action_low)
         self._high = np.array(c.action_high)
+        self._log_scale_bounds = (math.log(c.sigma_scale_min), math.log(c.sigma_scale_max))
+        self._log_scale = np.clip(np.zeros(c.n_actions), *self._log_scale_bounds)
 
     @property
     def config(self) -> LearnerConfig:
@@ -182,6 +194,12 @@ class PoincareLearner:
         R and discount Γ (0 after a fall) over (x, u) (shared); empty otherwise."""
         return self._outcomes
 
+    @property
+    def exploration_scale(self) -> NDArray[np.float64]:
+        """The learned factor exp(ℓ) on the schedule's σ, per action (ones unless
+        ``sigma_learning_rate > 0``); :meth:`act` explores with σ·exp(ℓ)."""
+        return np.exp(self._log_scale)
+
     def value(self, x: ArrayLike) -> float:
         """V(x), the learned value of the section state x = (d [m], ḋ [m/s])."""
         return float(self._value.predict(_vector("x", x, STATE_DIM))[0])
@@ -191,7 +209,8 @@ class PoincareLearner:
         return self._nominal_action(_vector("x", x, STATE_DIM))
 
     def act(self, x: ArrayLike, sigma: float, rng: np.random.Generator) -> NDArray[np.float64]:
-        """An exploratory action u = clip(A(x) + σ·n), n ~ N(0, I) (eq. 18) [rad].
+        """An exploratory action u = clip(A(x) + σ·exp(ℓ)·n), n ~ N(0, I) (eq. 18) [rad], with
+        exp(ℓ) the :attr:`exploration_scale` (ones unless σ is learned).
 
         Draw order, for bit-reproducibility: exactly one ``rng.standard_normal(n_actions)`` per
         call (component i of n goes to action i), whatever σ is, so the generator's stream does
@@ -204,7 +223,7 @@ class PoincareLearner:
             raise ValueError(f"sigma = {sigma!r}: expected a finite number >= 0")
         noise = rng.standard_normal(self.n_actions)
         mean = self._policy.predict(state)
-        return np.clip(mean + sigma * noise, self._low, self._high)
+        return np.clip(mean + sigma * self.exploration_scale * noise, self._low, self._high)
 
     def predict_next(self, x: ArrayLike, section: int, u: ArrayLike) -> NDArray[np.float64]:
         """The Poincaré map's prediction x̂ of the next section state from ``x`` and action ``u``."""
@@ -221,7 +240,13 @@ class PoincareLearner:
            A time-limit truncation (``timed_out``) bootstraps like any option.
         2. Poincaré map f_section ← update([x, u] → x_next), unless the option ended in a fall.
         3. V ← update(x → V(x) + β·δ) (eq. 16).
-        4. Policy (eq. 19): a = clip(A(x)); x̂ = f_section(x, a); g = ∂V/∂x at x̂; J = ∂f/∂u at
+        4. With ``sigma_learning_rate`` η > 0 and ``transition.sigma`` > 0: the log exploration
+           scale ℓ ← clip(ℓ + η·δ·(z² − 1)), z = (u − A(x)) / (σ·exp(ℓ)) per action, the
+           likelihood-ratio gradient of the Gaussian policy's log σ with δ as its advantage
+           (Williams 1992; the paper's ref. [17] learns σ so). Noise that costs return
+           (δ < 0 with |z| > 1) shrinks σ, noise that pays widens it, within
+           [sigma_scale_min, sigma_scale_max]. z is taken from the applied (clipped) action.
+        5. Policy (eq. 19): a = clip(A(x)); x̂ = f_section(x, a); g = ∂V/∂x at x̂; J = ∂f/∂u at
            (x, a); A ← update(x → clip(a + α·g·J)).
 
         Why this order: δ must be eq. 15's error of the value function that produced it, so it
@@ -257,6 +282,9 @@ class PoincareLearner:
         value_target = value_here + c.value_learning_rate * td_error
         self._value.update(t.x, [value_target])
 
+        if c.sigma_learning_rate > 0 and t.sigma > 0:
+            self._learn_exploration_scale(t, td_error)
+
         nominal = self._nominal_action(t.x)
         policy_step = c.policy_learning_rate * self._ascent_direction(t.section, t.x, nominal)
         policy_target = np.clip(nominal + policy_step, self._low, self._high)
@@ -268,6 +296,12 @@ class PoincareLearner:
             policy_step=tuple(float(v) for v in policy_step),
             policy_target=tuple(float(v) for v in policy_target),
         )
+
+    def _learn_exploration_scale(self, t: SectionTransition, td_error: float) -> None:
+        mean = np.asarray(self._policy.predict(t.x))
+        z = (t.u - mean) / (t.sigma * self.exploration_scale)
+        step = self._config.sigma_learning_rate * td_error * (z * z - 1.0)
+        self._log_scale = np.clip(self._log_scale + step, *self._log_scale_bounds)
 
     def _ascent_direction(
         self, section: int, x: NDArray[np.float64], action: NDArray[np.float64]
@@ -312,6 +346,7 @@ class PoincareLearner:
         return {
             "format": CHECKPOINT_FORMAT,
             "config": self._config.to_dict(),
+            "exploration_log_scale": [float(v) for v in self._log_scale],
             "models": {
                 name: bytes(model.to_bytes())
                 for name, model in zip(names, (*self._models(), *self._outcomes), strict=True)
@@ -327,9 +362,10 @@ class PoincareLearner:
             raise TypeError(
                 f"learner checkpoint is a {type(state).__name__}: expected the dict of to_dict()"
             )
-        if state.get("format") != CHECKPOINT_FORMAT:
+        if state.get("format") not in _READABLE_FORMATS:
             raise ValueError(
-                f"learner checkpoint format = {state.get('format')!r}: expected {CHECKPOINT_FORMAT}"
+                f"learner checkpoint format = {state.get('format')!r}: expected one of "
+                f"{list(_READABLE_FORMATS)}"
             )
         config, models = state.get("config"), state.get("models")
         if not isinstance(config, dict):
@@ -355,6 +391,8 @@ class PoincareLearner:
                 )
         learner = cls(LearnerConfig.from_dict(config))
         learner._restore_models({name: bytes(blob) for name, blob in models.items()})
+        if state["format"] >= 2:
+            learner._restore_log_scale(state.get("exploration_log_scale"))
         return learner
 
     def __getstate__(self) -> dict[str, Any]:
@@ -369,6 +407,24 @@ class PoincareLearner:
 
     def _models(self) -> tuple[RFWR, RFWR, RFWR, RFWR]:
         return (self._value, self._policy, self._maps[0], self._maps[1])
+
+    def _restore_log_scale(self, values: Any) -> None:
+        if not isinstance(values, list):
+            raise TypeError(
+                f"learner checkpoint exploration_log_scale is a {type(values).__name__}: expected "
+                f"a list of {self.n_actions} numbers"
+            )
+        low, high = self._log_scale_bounds
+        ok = len(values) == self.n_actions and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and low <= v <= high
+            for v in values
+        )
+        if not ok:
+            raise ValueError(
+                f"learner checkpoint exploration_log_scale = {values!r}: expected "
+                f"{self.n_actions} numbers in [{low}, {high}] (log of the config's scale bounds)"
+            )
+        self._log_scale = np.array(values, dtype=np.float64)
 
     def _restore_models(self, models: dict[str, bytes]) -> None:
         names = (*_MODEL_NAMES, *_OUTCOME_NAMES[: len(self._outcomes)])

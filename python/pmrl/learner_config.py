@@ -86,6 +86,18 @@ class LearnerConfig:
         "'value_cost' (plus ∂Ĉ/∂u, Ĉ a model of the option's torque cost) or 'q' (∂Q̂/∂u, "
         "Q̂ = R̂ + Γ̂·V(x̂) from a model of the option's reward and discount)",
     )
+    sigma_learning_rate: float = setting(
+        0.0,
+        "η: step of the learned log exploration scale ℓ by the policy gradient δ·(z² − 1) of "
+        "the Gaussian policy's σ (ref. [17] of the paper) [1/reward]; 0 = σ from the schedule "
+        "alone (the paper)",
+    )
+    sigma_scale_min: float = setting(
+        0.1, "lower bound of the learned factor exp(ℓ) on the schedule's σ, per action"
+    )
+    sigma_scale_max: float = setting(
+        1.0, "upper bound of the learned factor exp(ℓ) on the schedule's σ, per action"
+    )
 
     def __post_init__(self) -> None:
         coerce_fields(self)
@@ -168,6 +180,24 @@ class LearnerConfig:
         for name in ("value_learning_rate", "policy_learning_rate"):
             value = getattr(self, name)
             require(math.isfinite(value) and value > 0, name, value, "a finite number > 0")
+        require(
+            math.isfinite(self.sigma_learning_rate) and self.sigma_learning_rate >= 0,
+            "sigma_learning_rate",
+            self.sigma_learning_rate,
+            "a finite number >= 0",
+        )
+        require(
+            math.isfinite(self.sigma_scale_min) and self.sigma_scale_min > 0,
+            "sigma_scale_min",
+            self.sigma_scale_min,
+            "a finite number > 0",
+        )
+        require(
+            math.isfinite(self.sigma_scale_max) and self.sigma_scale_max >= self.sigma_scale_min,
+            "sigma_scale_max",
+            self.sigma_scale_max,
+            f"a finite number >= sigma_scale_min = {self.sigma_scale_min}",
+        )
 
     def _check_actions(self) -> None:
         require(len(self.action_low) >= 1, "action_low", self.action_low, "at least one action")

@@ -322,6 +322,7 @@ def run_trial(
                     fell=last.fell,
                     timed_out=last.timed_out,
                     torque_cost=_torque_cost(learner, last),
+                    sigma=sigma,
                 )
             )
         learner_s += (middle - start) + (time.perf_counter() - end)
