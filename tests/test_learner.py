@@ -566,3 +566,18 @@ def test_learned_sigma_survives_the_checkpoint() -> None:
     restored = PoincareLearner.from_dict(pickle.loads(pickle.dumps(learner.to_dict())))
     np.testing.assert_array_equal(restored.exploration_scale, learner.exploration_scale)
     assert not np.array_equal(learner.exploration_scale, [1.0, 1.0])
+
+
+def test_each_model_family_forgets_with_its_own_lambda() -> None:
+    config = replace(
+        LearnerConfig(),
+        forgetting=0.99,
+        policy_forgetting=0.98,
+        map_forgetting=1.0,
+        policy_gradient="q",
+    )
+    learner = PoincareLearner(config)
+    assert learner.value_model.forgetting == 0.99
+    assert learner.policy_model.forgetting == 0.98
+    models = (*learner.poincare_maps, *learner.outcome_models)
+    assert [model.forgetting for model in models] == [1.0] * 4

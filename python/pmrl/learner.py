@@ -467,7 +467,7 @@ class PoincareLearner:
         """A model over (x, u) from one field at the origin: a Poincaré map (n_out = 2, x̂) or an
         outcome model (n_out = 2, the option's R and Γ)."""
         n_in = STATE_DIM + self.n_actions
-        model = self._rfwr(n_in, n_out, self._config.map_metric)
+        model = self._rfwr(n_in, n_out, self._config.map_metric, self._config.map_forgetting)
         model.add_rf(np.zeros(n_in))
         return model
 

@@ -67,6 +67,11 @@ class LearnerConfig:
         "λ of the policy mean A(x) alone; below λ its recursive least squares forgets old targets "
         "faster, so eq. 19's steps do not shrink as 1/visits",
     )
+    map_forgetting: float = setting(
+        0.999,
+        "λ of the two Poincaré maps (and the outcome models) alone; 1 keeps every sample: the "
+        "robot's Poincaré map is a fixed function of (x, u), so old samples stay true",
+    )
     a_min: float = setting(
         math.exp(-0.5), "RFWR allocation threshold: new field when every activation is below it"
     )
@@ -161,7 +166,7 @@ class LearnerConfig:
             )
 
     def _check_rfwr(self) -> None:
-        for name in ("forgetting", "policy_forgetting"):
+        for name in ("forgetting", "policy_forgetting", "map_forgetting"):
             value = getattr(self, name)
             require(0 < value <= 1, name, value, "a number in (0, 1]")
         require(0 < self.a_min < 1, "a_min", self.a_min, "a number in (0, 1)")
