@@ -581,3 +581,23 @@ def test_each_model_family_forgets_with_its_own_lambda() -> None:
     assert learner.policy_model.forgetting == 0.98
     models = (*learner.poincare_maps, *learner.outcome_models)
     assert [model.forgetting for model in models] == [1.0] * 4
+
+
+def test_the_trust_region_bounds_each_policy_step_by_kappa_sigma() -> None:
+    """The same transition with and without κ: the step is eq. 19's, clipped to ±κ·σ."""
+    x, u, x_next = np.array([0.0, 0.1]), np.array([0.05, -0.05]), np.array([0.01, 0.2])
+    steps = {}
+    for kappa in (0.0, 0.5):
+        learner = PoincareLearner(replace(ONE_FIELD, policy_learning_rate=50.0,
+                                          policy_trust_region=kappa))
+        for _ in range(30):  # a value slope and a map slope for eq. 19 to climb
+            learner.value_model.update(np.array([0.01, 0.3]), [1.0])
+            learner.value_model.update(np.array([0.01, 0.1]), [0.0])
+        for du in (-0.05, 0.0, 0.05):
+            learner.poincare_maps[0].update(np.array([0.0, 0.1, du, -du]), [0.01, 0.2 + du])
+        steps[kappa] = learner.learn(
+            SectionTransition(x, 0, u, 0.1, 0.9, x_next, fell=False, sigma=0.02)
+        ).policy_step
+    free, bounded = np.array(steps[0.0]), np.array(steps[0.5])
+    assert np.abs(free).max() > 0.01, "the unbounded step is larger than the region"
+    np.testing.assert_allclose(bounded, np.clip(free, -0.01, 0.01))

@@ -125,8 +125,9 @@ class LearnStep:
     """What one :meth:`PoincareLearner.learn` did, for logging.
 
     ``td_error`` is δ (eq. 15), ``value_target`` the target V(x) + β·δ given to V (eq. 16),
-    ``policy_step`` the unclipped step α·(∂V/∂x)(∂f/∂u) of eq. 19 [rad per action] and
-    ``policy_target`` the target the policy mean was updated towards (clipped to the action box).
+    ``policy_step`` the step α·(∂V/∂x)(∂f/∂u) of eq. 19 [rad per action], bounded by the trust
+    region if any but not clipped to the action box, and ``policy_target`` the target the policy
+    mean was updated towards (clipped to the action box).
     """
 
     td_error: float
@@ -247,7 +248,10 @@ class PoincareLearner:
            (δ < 0 with |z| > 1) shrinks σ, noise that pays widens it, within
            [sigma_scale_min, sigma_scale_max]. z is taken from the applied (clipped) action.
         5. Policy (eq. 19): a = clip(A(x)); x̂ = f_section(x, a); g = ∂V/∂x at x̂; J = ∂f/∂u at
-           (x, a); A ← update(x → clip(a + α·g·J)).
+           (x, a); A ← update(x → clip(a + α·g·J)). With ``policy_trust_region`` κ > 0 each
+           component of the step α·g·J is first clipped to ±κ·σ·exp(ℓ), the option's exploration:
+           the model's slope is trusted only as far as the actions it was fitted on, and the
+           Gaussian policy moves by at most KL = κ²/2 per action and update.
 
         Why this order: δ must be eq. 15's error of the value function that produced it, so it
         is computed first; the policy step reads the map and V, so it comes last and uses both
@@ -287,6 +291,9 @@ class PoincareLearner:
 
         nominal = self._nominal_action(t.x)
         policy_step = c.policy_learning_rate * self._ascent_direction(t.section, t.x, nominal)
+        if c.policy_trust_region > 0:
+            bound = c.policy_trust_region * t.sigma * self.exploration_scale
+            policy_step = np.clip(policy_step, -bound, bound)
         policy_target = np.clip(nominal + policy_step, self._low, self._high)
         self._policy.update(t.x, policy_target)
 

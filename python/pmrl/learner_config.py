@@ -91,6 +91,12 @@ class LearnerConfig:
         "'value_cost' (plus ∂Ĉ/∂u, Ĉ a model of the option's torque cost) or 'q' (∂Q̂/∂u, "
         "Q̂ = R̂ + Γ̂·V(x̂) from a model of the option's reward and discount)",
     )
+    policy_trust_region: float = setting(
+        0.0,
+        "κ: each component of eq. 19's step is clipped to ±κ·σ, σ the option's exploration "
+        "(a bound on the KL divergence between the Gaussian policies before and after the step, "
+        "KL ≤ κ²/2 per action, as TRPO's trust region); 0 = unbounded (the paper)",
+    )
     sigma_learning_rate: float = setting(
         0.0,
         "η: step of the learned log exploration scale ℓ by the policy gradient δ·(z² − 1) of "
@@ -185,6 +191,12 @@ class LearnerConfig:
         for name in ("value_learning_rate", "policy_learning_rate"):
             value = getattr(self, name)
             require(math.isfinite(value) and value > 0, name, value, "a finite number > 0")
+        require(
+            math.isfinite(self.policy_trust_region) and self.policy_trust_region >= 0,
+            "policy_trust_region",
+            self.policy_trust_region,
+            "a finite number >= 0",
+        )
         require(
             math.isfinite(self.sigma_learning_rate) and self.sigma_learning_rate >= 0,
             "sigma_learning_rate",
