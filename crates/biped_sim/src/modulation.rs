@@ -11,7 +11,9 @@
 //!
 //! The action `u = (θ_hip^act, θ_knee^act)` shifts the selected via-points of that leg by the
 //! same offset per joint (eq. 1-2; eq. 20 for the robot is `θ_hip^act = 0`). The default
-//! selection ([`default_selection`]) takes, in the late swing ψ ∈ (3π/2, 2π) before touchdown:
+//! selection ([`crate::pattern::selection::default_selection`], beside the window constants, so
+//! that the pattern can hold its selection without depending on this module) takes, in the late
+//! swing ψ ∈ (3π/2, 2π) before touchdown:
 //! - hip (n_hip = 1): the via-point of maximum hip flexion, where the swing foot is placed;
 //! - knee (n_knee = 2): the last two via-points, the knee extension that sets the leg length
 //!   at touchdown (the paper's "via-points that correspond to foot placement", §IV).
@@ -32,17 +34,13 @@
 //! trajectory is the nominal one bit for bit. Via-points already passed when the action arrives,
 //! or closer than [`MIN_KNOT_GAP_RAD`] to the current phase or to the window end, are not moved.
 
-use std::f64::consts::{FRAC_PI_2, TAU};
-
 use crate::gait::{leg_phase, Leg};
-use crate::minjerk::{Boundary, MinJerk, ViaPoints};
+use crate::minjerk::{Boundary, MinJerk};
+use crate::pattern::selection::window_phase;
+pub use crate::pattern::selection::{WINDOW_END_RAD, WINDOW_START_RAD};
 use crate::pattern::{JointKind, NominalPattern};
 use crate::{Error, Result};
 
-/// Start of the modulation window in the swing leg's phase, rad (3π/2: the section).
-pub const WINDOW_START_RAD: f64 = 3.0 * FRAC_PI_2;
-/// End of the modulation window in the swing leg's phase, rad (5π/2: the next section).
-pub const WINDOW_END_RAD: f64 = 5.0 * FRAC_PI_2;
 /// Minimum phase distance (rad) between the current phase or the window end and a via-point
 /// of the correction: closer via-points would need an unbounded jerk and are left unmoved.
 pub const MIN_KNOT_GAP_RAD: f64 = 1e-3;
@@ -65,71 +63,6 @@ impl Action {
             JointKind::Knee => self.knee_rad,
         }
     }
-}
-
-/// A leg phase (rad, [0, 2π)) in window coordinates: [3π/2, 5π/2).
-#[inline]
-fn window_phase(leg_phase_rad: f64) -> f64 {
-    if leg_phase_rad >= WINDOW_START_RAD {
-        leg_phase_rad
-    } else {
-        leg_phase_rad + TAU
-    }
-}
-
-/// The default selection for `kind` on `via_points` (see the module docs): hip, the maximum in
-/// the late swing ψ ∈ (3π/2, 2π); knee, the last two there. Fewer if fewer exist.
-pub fn default_selection(kind: JointKind, via_points: &ViaPoints) -> Vec<usize> {
-    let late_swing: Vec<usize> = (0..via_points.times.len())
-        .filter(|&i| via_points.times[i] > WINDOW_START_RAD)
-        .collect();
-    match kind {
-        JointKind::Hip => late_swing
-            .iter()
-            .copied()
-            .reduce(|best, i| {
-                if via_points.values[i] > via_points.values[best] {
-                    i
-                } else {
-                    best
-                }
-            })
-            .into_iter()
-            .collect(),
-        JointKind::Knee => late_swing[late_swing.len().saturating_sub(2)..].to_vec(),
-    }
-}
-
-/// Checks a selection: indices in range, no repeats, each via-point strictly inside the window.
-/// Returns it sorted.
-pub(crate) fn validated_selection(
-    name: &str,
-    via_points: &ViaPoints,
-    indices: &[usize],
-) -> Result<Vec<usize>> {
-    let mut sorted = indices.to_vec();
-    sorted.sort_unstable();
-    for (position, &i) in sorted.iter().enumerate() {
-        let Some(&phase) = via_points.times.get(i) else {
-            return Err(Error::invalid(
-                name,
-                i,
-                &format!("via-point indices below {}", via_points.times.len()),
-            ));
-        };
-        if position > 0 && sorted[position - 1] == i {
-            return Err(Error::invalid(name, i, "each via-point index at most once"));
-        }
-        let window = window_phase(phase);
-        if !(window > WINDOW_START_RAD && window < WINDOW_END_RAD) {
-            return Err(Error::invalid(
-                name,
-                format!("index {i} at leg phase {phase} rad"),
-                "via-points inside the modulation window (3π/2, 5π/2) of the swing leg",
-            ));
-        }
-    }
-    Ok(sorted)
 }
 
 /// An active modulation: the corrections added to one leg's nominal hip and knee trajectories

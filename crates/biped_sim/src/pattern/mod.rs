@@ -6,12 +6,12 @@
 //! is that leg's touchdown (heel strike).
 
 mod csv;
+pub mod selection;
 
 use std::f64::consts::TAU;
 
 use crate::gait::{leg_phase, Leg};
 use crate::minjerk::{detect_via_points, MinJerk, ViaPoints};
-use crate::modulation;
 use crate::{Error, Result};
 
 /// The bundled human walking pattern: mean sagittal hip and knee flexion, degrees, 101 samples
@@ -155,12 +155,12 @@ impl NominalPattern {
     }
 
     /// A pattern through given via-points (leg phases in [0, 2π), rad; angles, rad), with the
-    /// default selection ([`modulation::default_selection`]).
+    /// default selection ([`selection::default_selection`]).
     pub fn from_via_points(hip: ViaPoints, knee: ViaPoints) -> Result<Self> {
         check_phases(&hip.times, "hip phases")?;
         check_phases(&knee.times, "knee phases")?;
-        let hip_selected = modulation::default_selection(JointKind::Hip, &hip);
-        let knee_selected = modulation::default_selection(JointKind::Knee, &knee);
+        let hip_selected = selection::default_selection(JointKind::Hip, &hip);
+        let knee_selected = selection::default_selection(JointKind::Knee, &knee);
         Ok(Self {
             hip: JointPattern {
                 trajectory: MinJerk::periodic(&hip.times, &hip.values, TAU)?,
@@ -178,8 +178,8 @@ impl NominalPattern {
     /// The same pattern with another choice of modulated via-points: indices into the hip and
     /// knee via-points, each inside the modulation window (see [`crate::modulation`]).
     pub fn with_selection(mut self, hip: &[usize], knee: &[usize]) -> Result<Self> {
-        self.hip.selected = modulation::validated_selection("hip", &self.hip.via_points, hip)?;
-        self.knee.selected = modulation::validated_selection("knee", &self.knee.via_points, knee)?;
+        self.hip.selected = selection::validated_selection("hip", &self.hip.via_points, hip)?;
+        self.knee.selected = selection::validated_selection("knee", &self.knee.via_points, knee)?;
         Ok(self)
     }
 
