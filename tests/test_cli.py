@@ -16,8 +16,8 @@ from pathlib import Path
 import pytest
 from tests_support import LOCKSTEP, sim_robot
 
-from pmrl._command import run_command
 from pmrl.cli import main
+from pmrl.cli.frame import run_command
 from pmrl.config import load_config
 from pmrl.trainer import WALL_CLOCK_COLUMNS
 

@@ -254,6 +254,11 @@ class Run:
         """The run seed (``trial.seed``)."""
         return int(self.config.trial.seed)
 
+    def trial_seed(self, trial: int) -> int:
+        """The walker's reset seed of training trial ``trial`` (1-based), as the trainer drew
+        it."""
+        return reset_seed(self.seed, trial)
+
     def final_evaluation_seed(self) -> int:
         """The reset seed of the greedy evaluation after the last complete trial."""
         return reset_seed(self.seed, self.completed_trials, evaluation=True)
@@ -349,6 +354,16 @@ class Run:
         return tracing.walk(outcome)
 
 
+def trials_csv(run_dir: str | os.PathLike[str]) -> Path:
+    """The table of the run in ``run_dir`` with one row per training trial."""
+    return Path(run_dir) / TRIALS_NAME
+
+
+def evaluations_csv(run_dir: str | os.PathLike[str]) -> Path:
+    """The table of the run in ``run_dir`` with one row per greedy evaluation."""
+    return Path(run_dir) / EVALUATIONS_NAME
+
+
 def load_run(run_dir: str | os.PathLike[str]) -> Run:
     """Loads the run in ``run_dir`` (a directory written by ``pmrl train``).
 
@@ -367,8 +382,8 @@ def load_run(run_dir: str | os.PathLike[str]) -> Run:
         config=config,
         learner=state["learner"],
         completed_trials=int(state["completed_trials"]),
-        records=tuple(_read_rows(path / TRIALS_NAME)),
-        evaluations=tuple(_read_rows(path / EVALUATIONS_NAME)),
+        records=tuple(_read_rows(trials_csv(path))),
+        evaluations=tuple(_read_rows(evaluations_csv(path))),
     )
 
 

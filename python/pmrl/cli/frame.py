@@ -21,7 +21,7 @@ from __future__ import annotations
 import argparse
 import sys
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from typing import Any, NoReturn, TextIO
 
 from pmrl._checkpoint import CheckpointError
@@ -62,37 +62,6 @@ def integer(minimum: int) -> Callable[[str], int]:
         return value
 
     return parse
-
-
-def refuse_configuration_with_resume(args: argparse.Namespace, names: Sequence[str]) -> None:
-    """Raise :class:`CommandError` if ``--resume`` is given with any of the options ``names``
-    (a resumed run keeps its saved configuration). An option counts as given when it is not
-    None, so that ``--seed 0`` is refused like any other seed."""
-    if getattr(args, "resume", None) is None:
-        return
-    given = [f"--{name.replace('_', '-')}" for name in names if getattr(args, name) is not None]
-    if given:
-        raise CommandError(
-            f"--resume takes no {', '.join(given)}: a resumed run keeps the configuration saved "
-            "in its run directory"
-        )
-
-
-def finish_training(train: Callable[[], Any], resume_command: str) -> int:
-    """Run ``train`` (a call of :func:`pmrl.train` or :func:`pmrl.hardware.robot_train`) and
-    print where the run is and its verdict; after Ctrl-C, how to continue (exit code 130)."""
-    from pmrl.trainer import TrainingInterrupted
-
-    try:
-        result = train()
-    except TrainingInterrupted as stop:
-        print(f"stopped after trial {stop.completed_trials} (saved in {stop.run_dir})")
-        print(f"continue with: {resume_command} {stop.run_dir}")
-        return INTERRUPTED_EXIT
-    print(f"run: {result.run_dir}")
-    print(f"learning curve: {result.curve_png}")
-    print(result.verdict())
-    return 0
 
 
 def run_command(command: str, setup: Callable[[], Body | int]) -> int:

@@ -8,15 +8,9 @@ import sys
 import time
 from pathlib import Path
 
-REPORT_COMMANDS = ("evaluate", "robustness", "report", "animate")
-"""The sub-commands this module adds."""
 
-
-def add_report_parsers(commands: argparse._SubParsersAction) -> None:
-    """Adds the four sub-commands to ``commands`` (each sets ``run`` to its function)."""
-    evaluate = commands.add_parser(
-        "evaluate", help="greedy walks of a trained run under changed conditions"
-    )
+def add_evaluate(evaluate: argparse.ArgumentParser) -> None:
+    """The arguments of ``pmrl evaluate``."""
     evaluate.add_argument("run_dir", metavar="RUN", help="a run directory of pmrl train")
     evaluate.add_argument(
         "--episodes", type=int, default=1, help="walks (episode 0: the final evaluation's start)"
@@ -52,24 +46,28 @@ def add_report_parsers(commands: argparse._SubParsersAction) -> None:
     evaluate.add_argument(
         "--out", metavar="DIR", help="where evaluate.csv/.json go (default: RUN/evaluate)"
     )
-    evaluate.set_defaults(run=run_evaluate_command)
+    evaluate.set_defaults(setup=run_evaluate_command)
 
-    robustness = commands.add_parser(
-        "robustness", help="the standard sweep (friction, pushes, start noise, mass) against u ≡ 0"
-    )
+
+def add_robustness(robustness: argparse.ArgumentParser) -> None:
+    """The arguments of ``pmrl robustness``."""
     robustness.add_argument("run_dir", metavar="RUN", help="a run directory of pmrl train")
     robustness.add_argument("--episodes", type=int, default=10, help="walks per start-noise level")
     robustness.add_argument(
         "--out", metavar="DIR", help="where robustness.csv/.png go (default: RUN/robustness)"
     )
-    robustness.set_defaults(run=run_robustness_command)
+    robustness.set_defaults(setup=run_robustness_command)
 
-    report = commands.add_parser("report", help="every figure of the paper for one run")
+
+def add_report(report: argparse.ArgumentParser) -> None:
+    """The arguments of ``pmrl report``."""
     report.add_argument("run_dir", metavar="RUN", help="a run directory of pmrl train")
     report.add_argument("--out", metavar="DIR", help="where the figures go (default: RUN/report)")
-    report.set_defaults(run=run_report_command)
+    report.set_defaults(setup=run_report_command)
 
-    animate = commands.add_parser("animate", help="an animated GIF of a walk of a trained run")
+
+def add_animate(animate: argparse.ArgumentParser) -> None:
+    """The arguments of ``pmrl animate``."""
     animate.add_argument("run_dir", metavar="RUN", help="a run directory of pmrl train")
     animate.add_argument(
         "--trial",
@@ -79,7 +77,16 @@ def add_report_parsers(commands: argparse._SubParsersAction) -> None:
     )
     animate.add_argument("--compare-nominal", action="store_true", help="the u ≡ 0 walk beside it")
     animate.add_argument("--out", metavar="GIF", help="output file (default: RUN/walk.gif)")
-    animate.set_defaults(run=run_animate_command)
+    animate.set_defaults(setup=run_animate_command)
+
+
+COMMANDS = {
+    "evaluate": add_evaluate,
+    "robustness": add_robustness,
+    "report": add_report,
+    "animate": add_animate,
+}
+"""The sub-commands of this module (see :mod:`pmrl.cli`)."""
 
 
 def _pair(text: str, option: str) -> tuple[float, float]:

@@ -1,4 +1,5 @@
-"""``pmrl sim-robot``: the simulated robot as its own process (argument parsing only)."""
+"""``pmrl sim-robot``: the simulated robot as its own process (parsing only; the work is
+:func:`pmrl.hardware.sim_robot.run_sim_robot`)."""
 
 from __future__ import annotations
 
@@ -6,15 +7,13 @@ import argparse
 import math
 from typing import Any
 
+from pmrl.cli.common import configuration
+from pmrl.cli.frame import Body
 from pmrl.hardware.session import KEY_ENV, SESSION_IDLE_S
 
 
-def add_sim_robot_parser(commands: argparse._SubParsersAction) -> None:
-    """Adds the ``sim-robot`` sub-command to ``commands``."""
-    parser = commands.add_parser(
-        "sim-robot",
-        help="serve the simulated biped over the wire protocol (as robot firmware would)",
-    )
+def add_sim_robot(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``pmrl sim-robot``."""
     parser.add_argument("--listen", default="udp://127.0.0.1:9000",
                         help="where to listen: udp://HOST:PORT (port 0: any free port); a "
                              "non-loopback address needs --allow-remote")
@@ -60,11 +59,26 @@ def add_sim_robot_parser(commands: argparse._SubParsersAction) -> None:
     faults.add_argument("--die-after-s", type=float, default=math.inf,
                         help="robot time after which the process exits at once [s]")
     faults.add_argument("--fault-seed", type=int, default=0, help="seed of the fault generator")
+    parser.set_defaults(setup=sim_robot)
+
+
+COMMANDS = {"sim-robot": add_sim_robot}
+"""The sub-command of this module (see :mod:`pmrl.cli`)."""
+
+
+def sim_robot(args: argparse.Namespace) -> Body:
+    """``pmrl sim-robot``: serves until stopped (its own errors end as ``SystemExit(message)``:
+    one line, exit code 2)."""
+
+    def body() -> int:
+        run_sim_robot_command(args)
+        return 0
+
+    return body
 
 
 def run_sim_robot_command(args: argparse.Namespace) -> None:
     """Runs ``pmrl sim-robot`` with parsed ``args``; bad values exit with a message."""
-    from pmrl.config import load_config
     from pmrl.hardware.faults import FaultConfig
     from pmrl.hardware.session import load_key
     from pmrl.hardware.sim_robot import SimRobotConfig, run_sim_robot, walker_start
@@ -78,7 +92,7 @@ def run_sim_robot_command(args: argparse.Namespace) -> None:
         )
         start: dict[str, Any] = {}
         if args.start is not None:
-            walker = load_config(args.start, args.start_config).walker
+            walker = configuration(args.start, args.start_config).walker
             start["plant_params"], start["initial_state"] = walker_start(walker, args.start_seed)
         elif args.start_config is not None:
             raise ValueError("--start-config needs --start PRESET")

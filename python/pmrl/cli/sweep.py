@@ -8,19 +8,16 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from pmrl.config import PRESETS, Config, load_config
+from pmrl.cli.common import configuration
+from pmrl.config import PRESETS
 
 
-def add_sweep_parser(commands: Any) -> None:
-    """Register the ``sweep`` sub-command on ``commands`` (an argparse sub-parsers object)."""
-    parser = commands.add_parser(
-        "sweep",
-        help="a grid of settings x seeds on Ray, one run directory each, resumable",
-        description=(
-            "Train every point of the grid with every seed, as Ray tasks (a local cluster on "
-            "127.0.0.1 by default), and write one table and one figure. Re-running the same "
-            "command skips finished runs and resumes unfinished ones from their checkpoints."
-        ),
+def add_sweep(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``pmrl sweep``."""
+    parser.description = (
+        "Train every point of the grid with every seed, as Ray tasks (a local cluster on "
+        "127.0.0.1 by default), and write one table and one figure. Re-running the same "
+        "command skips finished runs and resumes unfinished ones from their checkpoints."
     )
     parser.add_argument(
         "config",
@@ -45,17 +42,11 @@ def add_sweep_parser(commands: Any) -> None:
     )
     parser.add_argument("--jobs", type=int,
                         help="CPUs of the local cluster (default: the machine's cores)")
+    parser.set_defaults(setup=run_sweep_command)
 
 
-def add_engine_options(reproduce: argparse.ArgumentParser) -> None:
-    """``--engine`` and ``--address`` of ``pmrl reproduce``: where its seeds run."""
-    reproduce.add_argument(
-        "--engine", choices=("process", "ray"), default="process",
-        help="run the seeds in a local process pool, or as Ray tasks (pmrl[ray])",
-    )
-    reproduce.add_argument(
-        "--address", help="with --engine ray: the cluster to join (default: a local one)"
-    )
+COMMANDS = {"sweep": add_sweep}
+"""The sub-command of this module (see :mod:`pmrl.cli`)."""
 
 
 def run_sweep_command(args: argparse.Namespace) -> int:
@@ -67,7 +58,8 @@ def run_sweep_command(args: argparse.Namespace) -> int:
             raise ValueError(f"--seeds {args.seeds}: expected at least 1")
         if args.jobs is not None and args.address is not None:
             raise ValueError("--jobs sizes a local cluster: not with --address")
-        config = _sweep_config(args.config, args.preset, args.trials)
+        preset, file = (args.config, None) if args.config in PRESETS else (args.preset, args.config)
+        config = configuration(preset, file, trials=args.trials)
         grid = [parse_axis(text) for text in args.grid]
         seeds = list(range(config.trial.seed, config.trial.seed + args.seeds))
         out = args.out or f"runs/sweep-{Path(args.config).stem}"
@@ -79,15 +71,6 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     print(f"table: {result.table_csv} (and {result.table_json.name})")
     print(f"figure: {result.figure_png}")
     return 0
-
-
-def _sweep_config(name: str, preset: str, trials: int | None) -> Config:
-    config = load_config(name) if name in PRESETS else load_config(preset, name)
-    if trials is None:
-        return config
-    data = config.to_dict()
-    data["trial"]["n_trials"] = trials
-    return Config.from_dict(data)
 
 
 def _points(grid: list[Any]) -> int:

@@ -19,7 +19,6 @@ import numpy as np
 from pmrl.report._files import atomic_open
 from pmrl.report.stick import LinkLengths, draw_biped, draw_ground, stick_points
 from pmrl.run import Run, Walk, load_run
-from pmrl.trainer import reset_seed
 
 DEFAULT_FPS = 20
 """Frames per second of simulated (and played) time: 50 ms per frame."""
@@ -149,7 +148,7 @@ def animate_run(
         seed = run.final_evaluation_seed()
     else:
         walks = [(run.replay_trial(trial), f"training trial {trial}")]
-        seed = reset_seed(run.seed, trial)
+        seed = run.trial_seed(trial)
     if compare_nominal:
         walks.append((run.walk(seed=seed, policy="nominal"), "u ≡ 0"))
     return animate(walks, out_gif, fps=fps)

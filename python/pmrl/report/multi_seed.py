@@ -16,8 +16,7 @@ from matplotlib.patches import Patch
 
 from pmrl.report._files import save_png, write_csv
 from pmrl.report.curves import ReportFiles, multi_seed_curves
-from pmrl.run import load_run
-from pmrl.trainer import TRIALS_NAME
+from pmrl.run import load_run, trials_csv
 
 MODELS = ("value", "policy", "map1", "map2")
 """The learner's models, in the order of the paper's counts."""
@@ -50,7 +49,7 @@ def multi_seed_figures(
     preset = "robot" if _is_robot(next(iter(runs.values()))) else "sim"
     files = {
         "curves": multi_seed_curves(
-            {seed: run_dir / TRIALS_NAME for seed, run_dir in runs.items()},
+            {seed: trials_csv(run_dir) for seed, run_dir in runs.items()},
             out / "curves.png",
             title=f"Learning curves of {len(runs)} seeds ({preset})",
         ),

@@ -25,8 +25,7 @@ from pmrl.report.fields_figure import receptive_fields
 from pmrl.report.pattern_figure import pattern_figure, walker_pattern
 from pmrl.report.value_map import value_function
 from pmrl.report.walk_figures import phase_portrait, stick_figures
-from pmrl.run import Run, load_run
-from pmrl.trainer import EVALUATIONS_NAME, TRIALS_NAME
+from pmrl.run import Run, evaluations_csv, load_run, trials_csv
 
 REPORT_DIR = "report"
 """Default folder of the figures inside the run directory."""
@@ -64,8 +63,8 @@ def report(
     )
     curve = "fig11_learning_curve" if robot else "fig5_learning_curve"
     files[curve] = learning_curve(
-        run.run_dir / TRIALS_NAME, out / f"{curve}.png", title=f"Learning curve ({name})",
-        greedy=run.run_dir / EVALUATIONS_NAME,
+        trials_csv(run.run_dir), out / f"{curve}.png", title=f"Learning curve ({name})",
+        greedy=evaluations_csv(run.run_dir),
     )
     value = "fig12_value_function" if robot else "fig6_value_function"
     files[value] = value_function(
