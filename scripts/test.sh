@@ -4,7 +4,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-echo "== cargo fmt / clippy / test"
+echo "== cargo fmt / clippy / test (and no module cycle in any crate)"
+python3 scripts/rust_module_cycles.py crates/*
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --quiet -- -D warnings
 cargo test --workspace --exclude pmrl_py --quiet
@@ -17,9 +18,10 @@ extras="test,gym,ray"
 if [ "${PMRL_TEST_BASELINES:-0}" = "1" ]; then extras="test,baselines,ray"; fi
 python3 -m pip install --quiet ".[$extras]"
 
-echo "== ruff / stubtest"
-python3 -m ruff check python tests benches
+echo "== ruff / stubtest / layer contract"
+python3 -m ruff check python tests benches scripts
 python3 -m mypy.stubtest pmrl._core
+lint-imports --no-cache
 
 echo "== pytest"
 python3 -m pytest -q
