@@ -12,8 +12,7 @@ is printed as one line ``pmrl <command>: <message>`` on stderr, and the command 
 anything else is a bug and keeps its traceback. A ``SystemExit`` with a message, the standard
 library's way to end a script with an error, gets the same exit code; Ctrl-C ends the command with
 one line and exit code 130. Warnings (a fall-back to the previous checkpoint) are printed as one
-line, too. :class:`ArgumentParser` makes argparse's
-own errors one line with the same exit code.
+line, too. :class:`ArgumentParser` makes argparse's own errors one line with the same exit code.
 """
 
 from __future__ import annotations
