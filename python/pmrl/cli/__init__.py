@@ -1,0 +1,106 @@
+"""The `pmrl` command line: thin, it parses arguments, calls the package and prints.
+
+One module per group of sub-commands, imported only when one of its commands is given (or its
+``--help`` asked for), so that ``pmrl --help`` or ``pmrl train`` loads neither the hardware
+driver, nor matplotlib, nor Ray:
+
+- :mod:`pmrl.cli.frame`: the frame every command runs in (a user's mistake is one line and exit
+  code 2, never a traceback) and the argparse helpers;
+- :mod:`pmrl.cli.common`: what the commands share: the configuration options and the
+  configuration they give, ``--resume``, the lines that end a training run;
+- :mod:`pmrl.cli.train` (``demo``, ``train``), :mod:`pmrl.cli.reproduce`, :mod:`pmrl.cli.sweep`,
+  :mod:`pmrl.cli.report` (``evaluate``, ``robustness``, ``report``, ``animate``),
+  :mod:`pmrl.cli.robot_train`, :mod:`pmrl.cli.sim_robot`.
+
+Each of those modules has ``COMMANDS``, a mapping from a sub-command's name to the function that
+adds its arguments to its parser and sets its ``setup`` (see :func:`pmrl.cli.frame.run_command`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+from collections.abc import Sequence
+from typing import Any
+
+from pmrl.cli.frame import ArgumentParser, run_command
+
+COMMANDS: dict[str, tuple[str, str]] = {
+    "demo": (
+        "pmrl.cli.train", "train an RFWR on the 2-D cross function and print the test error"
+    ),
+    "train": ("pmrl.cli.train", "learn to walk: one training run into runs/<run-name>/"),
+    "reproduce": (
+        "pmrl.cli.reproduce",
+        "the paper's experiment: several seeds in parallel, with a summary",
+    ),
+    "sim-robot": (
+        "pmrl.cli.sim_robot",
+        "serve the simulated biped over the wire protocol (as robot firmware would)",
+    ),
+    "robot-train": (
+        "pmrl.cli.robot_train",
+        "learn to walk on a robot (or the simulated one) over the wire protocol",
+    ),
+    "evaluate": ("pmrl.cli.report", "greedy walks of a trained run under changed conditions"),
+    "robustness": (
+        "pmrl.cli.report",
+        "the standard sweep (friction, pushes, start noise, mass) against u ≡ 0",
+    ),
+    "report": ("pmrl.cli.report", "every figure of the paper for one run"),
+    "animate": ("pmrl.cli.report", "an animated GIF of a walk of a trained run"),
+    "sweep": (
+        "pmrl.cli.sweep",
+        "a grid of settings x seeds on Ray, one run directory each, resumable",
+    ),
+}
+"""Sub-command → (the module that implements it, its one line in ``pmrl --help``)."""
+
+
+class _CommandParser(ArgumentParser):
+    """The parser of one sub-command, whose arguments are added on first use: its module is
+    imported only when the command is given or its help is shown."""
+
+    def __init__(self, *args: Any, command: str, module: str, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._command = command
+        self._module: str | None = module
+
+    def _add_arguments(self) -> None:
+        if self._module is None:
+            return
+        module, self._module = self._module, None
+        importlib.import_module(module).COMMANDS[self._command](self)
+
+    def parse_known_args(  # type: ignore[override]
+        self, args: Sequence[str] | None = None, namespace: argparse.Namespace | None = None
+    ) -> tuple[argparse.Namespace, list[str]]:
+        self._add_arguments()
+        return super().parse_known_args(args, namespace)
+
+    def format_usage(self) -> str:
+        self._add_arguments()
+        return super().format_usage()
+
+    def format_help(self) -> str:
+        self._add_arguments()
+        return super().format_help()
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with one sub-command per job."""
+    parser = ArgumentParser(
+        prog="pmrl", description="Poincaré-map-based reinforcement learning for biped walking."
+    )
+    commands = parser.add_subparsers(
+        dest="command", required=True, parser_class=_CommandParser
+    )
+    for name, (module, help_line) in COMMANDS.items():
+        commands.add_parser(name, help=help_line, command=name, module=module)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the `pmrl` script; returns the process exit code."""
+    args = build_parser().parse_args(argv)
+    return run_command(args.command, lambda: args.setup(args))
