@@ -4,14 +4,21 @@ Run: python benches/reproduce.py [--preset sim] [--seeds 10 | --seeds 20-39] [--
 [--jobs 2] [--out DIR] [--profile-trials 20]. Three parts:
 
 1. u ≡ 0 (the nominal pattern, no learning) on a few walker resets: how long the robot walks.
-2. :func:`pmrl.reproduce` over the seeds, timed on the wall clock; the per-seed table (issue 14's
+2. :func:`pmrl.reproduce` over the seeds, timed on the wall clock, with the CPU time of its
+   worker processes per seed and the load average around it; the per-seed table (issue 14's
    columns: first success, trials to a stable greedy policy, best and last 20-trial returns of
    the exploratory and the greedy trials, the final greedy walk, its robustness) and the targets
-   met, and from the runs' time accounting the simulation ticks per second inside the walker and
-   over the whole run, and the share of wall time outside the walker.
-3. cProfile of ``--profile-trials`` training trials in one process (after as many unprofiled
+   met; from the runs' files (``trials.csv``'s wall columns, ``summary.json``) the time summed
+   over the seeds: in the walker, in the learner's calls, in the rest of each trial (the trial
+   loop's Python, greedy evaluations, records and checkpoint) and outside the trials (opening the
+   run, the perturbed walks, the figures).
+3. The time accounting of one seed's whole run in this process (:attr:`pmrl.TrainResult.
+   phase_wall_s`): walker, learner, the trial loop's Python, evaluations, checkpoints (per
+   trial), perturbed walks, figures, opening the run.
+4. cProfile of ``--profile-trials`` training trials in one process (after as many unprofiled
    ones): the time in Rust (calls into ``pmrl._core``: the walker and the RFWR models) against
-   the time in Python (everything else, the profiler's own overhead included).
+   the time in Python (everything else, the profiler's own overhead included), and the Python
+   time of the learner's ``act`` and ``learn`` per option.
 
 Writes the runs and ``bench.json`` (every number printed) under ``--out``.
 """
@@ -20,11 +27,14 @@ from __future__ import annotations
 
 import argparse
 import cProfile
+import csv
 import dataclasses
 import json
 import os
 import pstats
+import resource
 import statistics
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -32,7 +42,7 @@ from typing import Any
 import numpy as np
 
 import pmrl
-from pmrl.trainer import reset_seed, run_trial
+from pmrl.trainer import TRIALS_NAME, reset_seed, run_trial, train
 
 
 def zero_action_walks(config: pmrl.Config, resets: int) -> list[dict[str, Any]]:
@@ -71,7 +81,73 @@ def rust_share(config: pmrl.Config, trials: int) -> dict[str, float]:
     # (numpy's C calls made by the Python glue included).
     rust = sum(row[2] for (_, _, name), row in stats.items() if "of 'pmrl._core." in name)
     total = sum(row[2] for row in stats.values())
-    return {"profiled_wall_s": wall, "rust_s": rust, "python_share": 1 - rust / total}
+    # The learner's act and learn: cumulative time, and their Rust (RFWR) part, per option.
+    options = sum(
+        row[0] for (_, _, name), row in stats.items() if "run_option' of 'pmrl._core." in name
+    )
+    learner_calls = sum(
+        row[3] for (path, _, name), row in stats.items()
+        if path.endswith("learner.py") and name in ("act", "learn")
+    )
+    rfwr = sum(row[2] for (_, _, name), row in stats.items() if "of 'pmrl._core.RFWR'" in name)
+    return {
+        "profiled_wall_s": wall,
+        "rust_s": rust,
+        "python_share": 1 - rust / total,
+        "profiled_options": options,
+        "learner_us_per_option": 1e6 * learner_calls / options,
+        "learner_python_us_per_option": 1e6 * (learner_calls - rfwr) / options,
+    }
+
+
+def run_accounting(summaries: list[pmrl.SeedSummary]) -> dict[str, float]:
+    """The seeds' wall time summed and split from their files: walker and learner calls
+    (``trials.csv``), the rest of each trial (loop, evaluation, records, checkpoint: the trial's
+    ``wall_s`` minus both) and what lies outside the trials (``summary.json``'s run ``wall_s``
+    minus the trials': opening the run, the perturbed walks, the figures)."""
+    walker = learner = trials = 0.0
+    for summary in summaries:
+        with open(Path(summary.run_dir) / TRIALS_NAME, newline="") as file:
+            rows = list(csv.DictReader(file))
+        walker += sum(float(row["walker_wall_s"]) for row in rows)
+        learner += sum(float(row["learner_wall_s"]) for row in rows)
+        trials += sum(float(row["wall_s"]) for row in rows)
+    run = sum(s.wall_s for s in summaries)
+    return {
+        "runs_s": run,
+        "walker_s": walker,
+        "learner_calls_s": learner,
+        "rest_of_trials_s": trials - walker - learner,
+        "outside_trials_s": run - trials,
+    }
+
+
+def one_seed_phases(config: pmrl.Config) -> dict[str, float]:
+    """One seed's whole run in this process (into a temporary directory), split by phase: the
+    trials' walker, learner calls and loop, and :data:`pmrl.trainer.PHASES`' other phases;
+    ``checkpoint_ms_per_trial`` is the records and checkpoint written after each trial."""
+    with tempfile.TemporaryDirectory() as out:
+        started = time.perf_counter()
+        result = train(config, out_dir=out, run_name="phases", progress=False)
+        wall = time.perf_counter() - started
+    phases = dict(result.phase_wall_s)
+    walker = sum(r.walker_wall_s for r in result.records)
+    learner = sum(r.learner_wall_s for r in result.records)
+    return {
+        "wall_s": wall,
+        "walker_s": walker,
+        "learner_calls_s": learner,
+        "trial_loop_python_s": phases.pop("trials") - walker - learner,
+        **{f"{name}_s": seconds for name, seconds in phases.items()},
+        "checkpoint_ms_per_trial": 1e3 * phases["checkpoints"] / len(result.records),
+        "sim_ticks": sum(r.sim_ticks for r in result.records),
+    }
+
+
+def _print_shares(title: str, parts: dict[str, float], total: float) -> None:
+    print(title)
+    for name, seconds in parts.items():
+        print(f"  {name:24s} {seconds:8.2f} s  {100 * seconds / total:5.1f} %")
 
 
 def _seed_range(text: str) -> list[int]:
@@ -169,9 +245,18 @@ def main() -> None:
     walks = (f"{w['time_s']:.2f} s ({'fell' if w['fell'] else 'limit'})" for w in zero)
     print("u ≡ 0 walks:", ", ".join(walks))
 
+    load_before = os.getloadavg()
+    cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN)
     started = time.perf_counter()
     summaries = pmrl.reproduce(config, args.seeds, out, jobs=args.jobs)
     wall = time.perf_counter() - started
+    cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    load_after = os.getloadavg()
+    # The pool's workers are reaped when it shuts down, so their CPU time is in RUSAGE_CHILDREN
+    # (with jobs = 1 the seeds run in this process and that stays 0).
+    children_cpu = (cpu_after.ru_utime - cpu_before.ru_utime) + (
+        cpu_after.ru_stime - cpu_before.ru_stime
+    )
     print(seed_table(summaries))
     targets = target_summary(summaries, first_within=config.trial.n_trials // 2)
     print(targets)
@@ -181,6 +266,14 @@ def main() -> None:
     run_s = sum(s.wall_s for s in summaries)
     walked = sum(s.first_success_trial is not None for s in summaries)
     final_walks = sum(s.final_success for s in summaries)
+    accounting = run_accounting(summaries)
+    _print_shares(
+        f"time summed over the {len(summaries)} runs", accounting, accounting["runs_s"]
+    )
+    phases = one_seed_phases(config)
+    shown = {k: v for k, v in phases.items() if k.endswith("_s") and k != "wall_s"}
+    _print_shares(f"one seed ({config.trial.seed}) in this process", shown, phases["wall_s"])
+    print(f"  checkpoint per trial: {phases['checkpoint_ms_per_trial']:.2f} ms")
     numbers = {
         "preset": args.preset,
         "seeds": args.seeds,
@@ -188,6 +281,11 @@ def main() -> None:
         "trials": config.trial.n_trials,
         "jobs": args.jobs,
         "wall_s": wall,
+        "load_average_before": load_before,
+        "load_average_after": load_after,
+        "worker_cpu_s_per_seed": children_cpu / len(summaries),
+        "accounting": accounting,
+        "one_seed_phases": phases,
         "seeds_with_a_successful_trial": walked,
         "seeds_whose_final_policy_walks_the_limit": final_walks,
         "sim_ticks": ticks,
@@ -200,6 +298,7 @@ def main() -> None:
     }
     for key in (
         "wall_s",
+        "worker_cpu_s_per_seed",
         "seeds_with_a_successful_trial",
         "seeds_whose_final_policy_walks_the_limit",
         "ticks_per_s_inside_walker",
@@ -207,8 +306,11 @@ def main() -> None:
         "share_in_walker",
         "share_in_learner_calls",
         "python_share",
+        "learner_us_per_option",
+        "learner_python_us_per_option",
     ):
         print(f"{key}: {numbers[key]:.4g}")
+    print(f"load average (1, 5, 15 min) before {load_before}, after {load_after}")
     (out / "bench.json").write_text(json.dumps(numbers, indent=2) + "\n")
     print(f"wrote {out / 'bench.json'}")
 

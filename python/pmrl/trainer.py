@@ -61,6 +61,11 @@ VALUE_NAME = "value_function.png"
 WALL_CLOCK_COLUMNS = ("walker_wall_s", "learner_wall_s", "wall_s")
 """Columns of ``trials.csv`` measured on the wall clock; every other column is reproducible."""
 
+PHASES = ("setup", "trials", "evaluations", "checkpoints", "robust_walks", "figures")
+"""Phases of :func:`train` timed in :attr:`TrainResult.phase_wall_s`: opening the run (walker,
+``config.toml``, the first checkpoint), the training trials, the greedy evaluations, the
+per-trial records and checkpoints, the final policy's perturbed walks, the figures."""
+
 
 class SectionResult(Protocol):
     """What a walker reports at a Poincaré section, a fall or the trial's limit (as read here)."""
@@ -184,6 +189,9 @@ class TrainResult:
     robust_walks: tuple[Evaluation, ...] = ()
     """The final policy's greedy walks from perturbed starts (``trial.robust_starts`` of them;
     none when ``train`` was given its own walker)."""
+    phase_wall_s: dict[str, float] = dataclasses.field(default_factory=dict)
+    """Wall time of this call by phase [s] (:data:`PHASES`); trials' walker and learner time are
+    in the records. For benches/reproduce.py's time accounting, not reproducible."""
 
     @property
     def first_success_trial(self) -> int | None:
@@ -382,6 +390,8 @@ def train(
     Ctrl-C raises :class:`TrainingInterrupted` once the last complete trial is saved.
     """
     simulated = walker is None
+    phases = dict.fromkeys(PHASES, 0.0)
+    clock = time.perf_counter()
     if resume is not None:
         run, config, walker, learner, rng = _reopen_run(Path(resume), config, walker)
     else:
@@ -391,6 +401,7 @@ def train(
     evaluations: list[Evaluation] = run.records[EVALUATIONS_NAME]
     limits = config.trial
     bar = Progress(limits.n_trials) if progress else None
+    clock = _lap(phases, "setup", clock)
     try:
         with run:
             for trial in range(len(records) + 1, limits.n_trials + 1):
@@ -405,8 +416,10 @@ def train(
                     rng=rng,
                     min_speed_m_s=limits.min_speed_m_s,
                 )
+                clock = _lap(phases, "trials", clock)
                 if _evaluates_after(trial, limits):
                     evaluations.append(_evaluate(walker, learner, limits, trial))
+                clock = _lap(phases, "evaluations", clock)
                 counts = learner.rf_counts()
                 record = TrialRecord(
                     trial=trial,
@@ -420,6 +433,7 @@ def train(
                 )
                 records.append(record)
                 _save(run, config, learner, rng, records, evaluations)
+                clock = _lap(phases, "checkpoints", clock)
                 if bar is not None:
                     bar.update(
                         trial,
@@ -435,13 +449,16 @@ def train(
         if bar is not None:
             bar.close()
 
+    clock = time.perf_counter()
     robust = _robust_walks(config, learner) if simulated else []
     write_csv(
         run_dir / ROBUSTNESS_NAME,
         _evaluation_header(),
         ([_csv_value(v) for v in dataclasses.astuple(e)] for e in robust),
     )
+    clock = _lap(phases, "robust_walks", clock)
     _write_figures(run_dir, learner)
+    _lap(phases, "figures", clock)
     return TrainResult(
         learner=learner,
         records=tuple(records),
@@ -449,7 +466,15 @@ def train(
         run_dir=run_dir,
         config=config,
         robust_walks=tuple(robust),
+        phase_wall_s=phases,
     )
+
+
+def _lap(phases: dict[str, float], phase: str, since: float) -> float:
+    """Adds the wall time from ``since`` to now to ``phase``; returns now."""
+    now = time.perf_counter()
+    phases[phase] += now - since
+    return now
 
 
 def _robust_walks(config: Config, learner: PoincareLearner) -> list[Evaluation]:

@@ -7,6 +7,11 @@ use biped_sim::pd::pd_torque;
 use biped_sim::plant::{BipedParams, BipedPlant};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
+/// The allocator of the Python extension (crates/pmrl_py), so that the bench measures the rate
+/// that Python gets: Rapier allocates and frees scratch buffers on every step.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// Steps per measured iteration.
 const STEPS: u64 = 1000;
 

@@ -8,6 +8,11 @@ use std::hint::black_box;
 use biped_sim::walker::{Walker, WalkerConfig};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
+/// The allocator of the Python extension (crates/pmrl_py), so that the bench measures the rate
+/// that Python gets: Rapier allocates and frees scratch buffers on every step.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// Options per measured iteration (about 2 s of walking).
 const OPTIONS: usize = 4;
 /// A constant offset that walks the default trial (tests/test_walker.py).
