@@ -15,6 +15,7 @@ Run: python benches/bench_mujoco.py [--steps 20000] [--repeats 5]
 """
 
 import argparse
+import os
 import time
 
 import mujoco
@@ -131,6 +132,8 @@ def main() -> None:
     mujoco.mj_getState(model, data, initial, spec)
 
     print(f"mujoco {mujoco.__version__}, {args.steps} steps, best of {args.repeats}, 1 thread")
+    # The machine may be shared: the load says how much the rates below are worth.
+    print(f"load average (1, 5, 15 min) at the start: {os.getloadavg()}")
     print(f"{'scenario':10s} {'pmrl steps/s':>14s} {'mujoco steps/s':>15s} {'ratio':>7s}")
     for scenario in ("standing", "shuffling"):
         targets = targets_for(args.steps, q0, scenario)
@@ -170,6 +173,7 @@ def main() -> None:
     mujoco_rate = best_rate(run_mujoco_walker, walker_steps, args.repeats)
     print(f"{'walker':10s} {pmrl_rate:14,.0f} {mujoco_rate:15,.0f} {pmrl_rate / mujoco_rate:7.2f}")
     print(f"{'':10s} ({walker_steps} steps: one 15 s trial, {len(traced)} options)")
+    print(f"load average at the end: {os.getloadavg()}")
 
 
 if __name__ == "__main__":
