@@ -38,12 +38,7 @@ from typing import Any
 
 import pmrl
 from pmrl.hardware import NetworkRobot, SensorWatchdog
-from pmrl.hardware.robot_train import (
-    resolve_walker_table,
-    robot_train,
-    trial_settings,
-    walking_controller,
-)
+from pmrl.hardware.robot_train import resolve_walker_table, robot_train
 from pmrl.hardware.walker import HardwareWalker
 from pmrl.trainer import WALL_CLOCK_COLUMNS, run_trial
 
@@ -115,8 +110,7 @@ def faulty_walks(learner: pmrl.PoincareLearner, walker_table: dict[str, Any], tr
         with sim_robot(*faults) as url:
             watchdog = SensorWatchdog(stale_after_s=0.2, max_gap_s=0.2)
             with NetworkRobot(url, watchdog=watchdog) as robot:
-                walker = HardwareWalker(robot, walking_controller(table), trial_settings(table),
-                                        start_phase=table["initial_phase_rad"])
+                walker = HardwareWalker(robot, pmrl.TrialEngine(table))
                 outcome = run_trial(walker, learner, seed=0)
         rows.append({
             "fault_seed": fault_seed, "walked": outcome.success, "steps": outcome.steps,

@@ -1,7 +1,7 @@
 """The hardware walker honours the walker seam: against the lock-step simulated robot its
 SectionResults equal, bit for bit, those of a reference loop written here on pmrl.BipedSim in
 the simulated walker's order, and with the robot preset's state-machine start those of the
-simulated walker itself (the Rust loop); its stance-leg kinematics equal the plant's."""
+simulated walker itself (the Rust loop); bad actions and calls out of order raise."""
 
 from __future__ import annotations
 
@@ -11,18 +11,19 @@ from tests_support import LOCKSTEP, lockstep_robot, sample_sensor_frame, sim_rob
 
 import pmrl
 from pmrl.hardware import NetworkRobot, SensorWatchdog
-from pmrl.hardware.robot_train import (
-    resolve_walker_table,
-    trial_settings,
-    walking_controller,
-)
-from pmrl.hardware.walker import HardwareWalker, TrialSettings, stance_state
+from pmrl.hardware.robot_train import resolve_walker_table
+from pmrl.hardware.walker import HardwareWalker
 from pmrl.trainer import run_trial
 
 GAMMA = 0.9995
 
+SURVIVAL = {"discount_per_step": GAMMA, "action": "knee", "time_limit_s": 30.0,
+            "reward": "survival"}
+"""The reference loop's trial: the simulation preset's controller, knee actions, the survival
+reward."""
 
-def reference_trial(settings: TrialSettings, actions):
+
+def reference_trial(settings: dict, actions):
     """The simulated walker's loop (biped_sim::walker) on BipedSim: step the pending torques,
     sense, fall check, tick, count touchdowns, pay the section; one result per option."""
     sim = pmrl.BipedSim()
@@ -33,14 +34,14 @@ def reference_trial(settings: TrialSettings, actions):
         if u is not None:
             controller.set_action(0.0, u)
         discounted, discount, total, start = 0.0, 1.0, 0.0, ticks
-        section_reward = 0.0 if u is None else settings.survival_reward
+        section_reward = 0.0 if u is None else settings["survival_reward"]
         while True:
             sim.step(pending)
             ticks += 1
-            fell = sim.hip_height() < settings.fall_height_m
+            fell = sim.hip_height() < settings["fall_height_m"]
             reward = 0.0
             if fell:
-                reward += settings.fall_penalty
+                reward += settings["fall_penalty"]
             else:
                 stance = controller.stance
                 pending = controller.tick(sim.time, *reading(sim), 0.001)
@@ -66,12 +67,12 @@ def reading(sim):
 
 
 def test_hardware_walker_equals_the_reference_loop_bit_for_bit():
-    settings = TrialSettings(discount_per_step=GAMMA, action="knee", time_limit_s=30.0)
+    engine = pmrl.TrialEngine(SURVIVAL)
     actions = [0.05, -0.05, 0.1, 0.0, 0.0, 0.0]
-    expected = reference_trial(settings, actions)
+    expected = reference_trial(engine.config, actions)
     assert expected[-1][6], "the nominal pattern from standing falls within the options given"
     with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
-        walker = HardwareWalker(robot, pmrl.WalkingController(), settings)
+        walker = HardwareWalker(robot, engine)
         results = [walker.reset()]
         for u in actions[: len(expected) - 1]:
             results.append(walker.run_option([u]))
@@ -100,8 +101,7 @@ def test_state_machine_start_over_the_driver_equals_the_simulated_walker_bit_for
         expected.append(direct.run_option([actions[len(expected) - 1]]))
     assert expected[0].steps == 6 and expected[-1].fell, "six machine steps, then a fall"
     with sim_robot(*LOCKSTEP, "--start", "robot") as (url, _), lockstep_robot(url) as robot:
-        walker = HardwareWalker(robot, walking_controller(table), trial_settings(table),
-                                start_phase=table["initial_phase_rad"])
+        walker = HardwareWalker(robot, pmrl.TrialEngine(table))
         got = [walker.reset(0)]
         for u in actions[: len(expected) - 1]:
             got.append(walker.run_option([u]))
@@ -117,8 +117,7 @@ def test_a_fall_during_the_state_machine_steps_ends_the_trial_as_in_simulation(t
     assert expected.fell and expected.steps < 6
     start = ("--start", "robot", "--start-config", str(toml), "--start-seed", "2")
     with sim_robot(*LOCKSTEP, *start) as (url, _), lockstep_robot(url) as robot:
-        walker = HardwareWalker(robot, walking_controller(table), trial_settings(table),
-                                start_phase=table["initial_phase_rad"])
+        walker = HardwareWalker(robot, pmrl.TrialEngine(table))
         got = walker.reset(2)
         assert walker.done and not robot.armed
     assert result_fields(got) == result_fields(expected)
@@ -126,40 +125,18 @@ def test_a_fall_during_the_state_machine_steps_ends_the_trial_as_in_simulation(t
 
 def test_run_option_validates_u_and_needs_a_trial():
     with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
-        walker = HardwareWalker(robot, pmrl.WalkingController(), TrialSettings(action="knee"))
+        walker = HardwareWalker(robot, pmrl.TrialEngine({"action": "knee"}))
         assert walker.config["action"] == "knee" and walker.action_size == 1
         with pytest.raises(RuntimeError, match="reset"):
             walker.run_option([0.0])
         walker.reset()
-        for bad in ([0.0, 0.0], [float("nan")], []):
-            with pytest.raises(ValueError, match="u = "):
+        for bad in ([0.0, 0.0], [float("nan")], [], [2.0]):
+            with pytest.raises(ValueError, match="invalid u"):
                 walker.run_option(bad)
         with pytest.raises(ValueError, match="TrialLog"):
             walker.run_option([0.0], trace=True)
-
-
-def test_stance_kinematics_equal_the_plants():
-    rng = np.random.default_rng(3)
-    sim = pmrl.BipedSim()
-    for _ in range(200):
-        q = np.concatenate([[rng.uniform(-1, 1), rng.uniform(0.45, 0.6)],
-                            rng.uniform(-1.0, 1.0, 4)])
-        qd = rng.uniform(-3, 3, 6)
-        sim.set_state(q, qd)
-        frame = sample_sensor_frame()
-        frame = type(frame)(**{**frame.__dict__, "joint_angles": tuple(q[2:6]),
-                               "joint_velocities": tuple(qd[2:6]),
-                               "hip_position": tuple(q[0:2]), "hip_velocity": tuple(qd[0:2])})
-        for side in ("left", "right"):
-            assert stance_state(frame, side, 0.2, 0.2) == sim.stance_state(side)
-
-
-def test_settings_are_validated():
-    for bad in ({"reward": "speed"}, {"action": "hip"}, {"discount_per_step": 0.0},
-                {"time_limit_s": 0.0}, {"state_machine_steps": -1},
-                {"state_machine": {"nope": 1.0}}):
-        with pytest.raises(ValueError, match=next(iter(bad))):
-            TrialSettings(**bad)
+        assert not walker.done and robot.armed, "a bad action leaves the trial at its section"
+        assert not walker.run_option([0.0]).fell
 
 
 ROBUST = {"initial_angle_noise_rad": 0.01, "initial_velocity_noise_m_s": 0.03,
@@ -187,8 +164,7 @@ def test_a_learned_policy_walks_over_a_lossy_jittery_real_time_link(tmp_path):
         with sim_robot("--start", "robot", *faults) as (url, _):
             watchdog = SensorWatchdog(stale_after_s=0.2, max_gap_s=0.2)
             with NetworkRobot(url, watchdog=watchdog) as robot:
-                walker = HardwareWalker(robot, walking_controller(table), trial_settings(table),
-                                        start_phase=table["initial_phase_rad"])
+                walker = HardwareWalker(robot, pmrl.TrialEngine(table))
                 outcomes.append(run_trial(walker, learned.learner, seed=0))
         # The faults happened: frames came out of order, and robot ticks went unseen.
         assert watchdog.out_of_order > 0 and watchdog.missing_frames_s > 0

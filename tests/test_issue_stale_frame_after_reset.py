@@ -20,7 +20,7 @@ from inprocess_link import InProcessLink
 import pmrl
 from pmrl.hardware import HardwareWalker, NetworkRobot, SensorWatchdog
 from pmrl.hardware.protocol import RobotStatus
-from pmrl.hardware.robot_train import resolve_walker_table, trial_settings, walking_controller
+from pmrl.hardware.robot_train import resolve_walker_table
 from pmrl.hardware.sim_robot import SimRobotConfig, walker_start
 
 
@@ -47,10 +47,7 @@ def test_the_first_frame_after_reset_and_arm_is_of_the_reset_robot():
 
 
 def walker_over(link: InProcessLink, table: dict) -> HardwareWalker:
-    return HardwareWalker(
-        lockstep_driver(link), walking_controller(table), trial_settings(table),
-        start_phase=table["initial_phase_rad"], start_stance="left",
-    )
+    return HardwareWalker(lockstep_driver(link), pmrl.TrialEngine(table))
 
 
 def trials(preset: str, *, delay: bool, count: int = 3) -> list[tuple]:

@@ -16,7 +16,7 @@ import pmrl
 from pmrl.hardware import NetworkRobot, SafetyTrip, SensorWatchdog
 from pmrl.hardware.protocol import MessageType, SensorFrame, TorqueCommand, decode
 from pmrl.hardware.trial_log import LOG_MAGIC, TrialLog, read_log
-from pmrl.hardware.walker import HardwareWalker, TrialSettings
+from pmrl.hardware.walker import HardwareWalker
 
 
 def run_to_fall(walker: HardwareWalker) -> list:
@@ -29,8 +29,7 @@ def run_to_fall(walker: HardwareWalker) -> list:
 def test_a_complete_trial_logs_every_frame_both_ways(tmp_path: Path):
     log = TrialLog(tmp_path)
     with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
-        walker = HardwareWalker(robot, pmrl.WalkingController(), TrialSettings(action="knee"),
-                                trial_log=log)
+        walker = HardwareWalker(robot, pmrl.TrialEngine({"action": "knee"}), trial_log=log)
         results = run_to_fall(walker)
     assert results[-1].fell
     assert [p.name for p in tmp_path.iterdir()] == ["trial-00001.log"]
@@ -55,11 +54,11 @@ def test_a_complete_trial_logs_every_frame_both_ways(tmp_path: Path):
 def test_a_robot_dying_mid_trial_aborts_its_log_and_the_next_trial_resumes(tmp_path: Path):
     log = TrialLog(tmp_path)
     watchdog = SensorWatchdog(stale_after_s=0.1, max_gap_s=0.1)
-    settings = TrialSettings(action="knee", time_limit_s=100.0)
+    settings = {"action": "knee", "time_limit_s": 100.0}
     with sim_robot(*LOCKSTEP, "--hanging", "--die-after-s", "0.5") as (url, process):
         robot = NetworkRobot(url, watchdog=watchdog)
         robot.connect()
-        walker = HardwareWalker(robot, pmrl.WalkingController(), settings, trial_log=log)
+        walker = HardwareWalker(robot, pmrl.TrialEngine(settings), trial_log=log)
         with pytest.raises(SafetyTrip):
             run_to_fall(walker)
         assert process.wait(timeout=10) == 3
@@ -70,7 +69,7 @@ def test_a_robot_dying_mid_trial_aborts_its_log_and_the_next_trial_resumes(tmp_p
     assert direction == b"A" and b"no fresh sensor frame" in reason
     # The robot is back (restarted): reconnect and the next trial runs and is logged as such.
     with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
-        walker = HardwareWalker(robot, pmrl.WalkingController(), settings, trial_log=log)
+        walker = HardwareWalker(robot, pmrl.TrialEngine(settings), trial_log=log)
         assert run_to_fall(walker)[-1].fell
     assert sorted(p.name for p in tmp_path.iterdir()) == [
         "trial-00001.aborted", "trial-00002.log"]
@@ -80,10 +79,10 @@ HOST = """
 import sys, pmrl
 from pmrl.hardware import NetworkRobot, SensorWatchdog
 from pmrl.hardware.trial_log import TrialLog
-from pmrl.hardware.walker import HardwareWalker, TrialSettings
+from pmrl.hardware.walker import HardwareWalker
 robot = NetworkRobot(sys.argv[1], watchdog=SensorWatchdog(stale_after_s=2.0))
 robot.connect()
-walker = HardwareWalker(robot, pmrl.WalkingController(), TrialSettings(time_limit_s=1e4),
+walker = HardwareWalker(robot, pmrl.TrialEngine({"time_limit_s": 3600.0}),
                         trial_log=TrialLog(sys.argv[2]))
 result = walker.reset()
 print("walking", flush=True)

@@ -21,6 +21,7 @@ __all__ = [
     "Walker",
     "SectionResult",
     "WalkerTrace",
+    "TrialEngine",
     "TickWalker",
     "TickResult",
     "record_state_machine_gait",
@@ -315,6 +316,55 @@ class SectionResult:
     def reward_fall(self) -> float: ...
     @property
     def trace(self) -> WalkerTrace | None: ...
+
+@final
+class TrialEngine:
+    def __new__(
+        cls, config: Mapping[str, _ConfigValue] | None = None, *, preset: str = "simulation"
+    ) -> TrialEngine: ...
+    @property
+    def config(self) -> dict[str, _ConfigValue]: ...
+    @property
+    def timestep(self) -> float: ...
+    @property
+    def action_size(self) -> int: ...
+    @property
+    def ticks(self) -> int: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def stance(self) -> Literal["left", "right"]: ...
+    @property
+    def running(self) -> bool: ...
+    @property
+    def at_section(self) -> bool: ...
+    @property
+    def over(self) -> str | None: ...
+    @property
+    def result(self) -> SectionResult | None: ...
+    def begin(
+        self,
+        time: float,
+        joint_angles: _ArrayLike,
+        joint_velocities: _ArrayLike,
+        foot_contact: _ArrayLike,
+        hip_position: _ArrayLike,
+        hip_velocity: _ArrayLike,
+    ) -> _Floats: ...
+    def tick(
+        self,
+        time: float,
+        joint_angles: _ArrayLike,
+        joint_velocities: _ArrayLike,
+        foot_contact: _ArrayLike,
+        hip_position: _ArrayLike,
+        hip_velocity: _ArrayLike,
+        applied_torques: _ArrayLike,
+        *,
+        ticks: int = 1,
+        dt: float | None = None,
+    ) -> _Floats | None: ...
+    def act(self, u: ArrayLike, *, trace: bool = False) -> None: ...
 
 @final
 class TickWalker:

@@ -5,6 +5,7 @@
 
 mod controller;
 mod convert;
+mod engine;
 mod errors;
 mod minjerk;
 mod pattern;
@@ -35,5 +36,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     state_machine::register(m)?;
     walker::register(m)?;
     tick::register(m)?;
+    engine::register(m)?;
     Ok(())
 }

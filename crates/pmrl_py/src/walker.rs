@@ -211,7 +211,7 @@ impl Walker {
 }
 
 /// `u` from a float, a sequence (fast path) or any 1-D array-like.
-fn action(py: Python<'_>, u: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+pub(crate) fn action(py: Python<'_>, u: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     if let Ok(value) = u.extract::<f64>() {
         return Ok(vec![value]);
     }

@@ -11,7 +11,7 @@ from pmrl.hardware.session import load_key
 from pmrl.hardware.sim_robot import SimRobot, SimRobotConfig
 from pmrl.hardware.transport import Transport, open_transport, parse_url
 from pmrl.hardware.trial_log import TrialLog, read_log
-from pmrl.hardware.walker import HardwareWalker, SectionResult, TrialSettings, stance_state
+from pmrl.hardware.walker import HardwareWalker
 
 __all__ = [
     "FallDetector",
@@ -28,18 +28,15 @@ __all__ = [
     "RobotFeatures",
     "RobotLimits",
     "SafetyTrip",
-    "SectionResult",
     "SensorFrame",
     "SensorWatchdog",
     "SimRobot",
     "SimRobotConfig",
     "TickRecord",
     "TrialLog",
-    "TrialSettings",
     "Transport",
     "open_transport",
     "parse_url",
     "load_key",
     "read_log",
-    "stance_state",
 ]

@@ -1,8 +1,8 @@
 """Learning on a robot: :func:`pmrl.train` with a :class:`HardwareWalker` over the wire protocol.
 
-:func:`robot_train` connects a :class:`NetworkRobot`, builds the :class:`pmrl.WalkingController`
-from the configuration's walker table (the simulated walker's keys: ``period_s``,
-``phase_reset_rad``, the PD gains, ``min_swing_s``, the pattern) and trains on it. Each trial's
+:func:`robot_train` connects a :class:`NetworkRobot`, builds the :class:`pmrl.TrialEngine` of
+the configuration's walker table (the simulated walker's keys; the engine builds the same
+controller, reward and limits as ``pmrl.Walker``) and trains on it. Each trial's
 raw traffic goes to ``<run>/trial-logs/`` (:class:`TrialLog`). Before each trial the robot is
 brought to its initial posture: with ``auto_reset`` by its RESET command (the simulated robot),
 otherwise by the operator, who is prompted.
@@ -33,13 +33,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from pmrl import _checkpoint
-from pmrl._core import NominalPattern, WalkingController, record_state_machine_gait
-from pmrl._core import Walker as SimulatedWalker
+from pmrl._core import SectionResult, TrialEngine
 from pmrl.config import Config
 from pmrl.hardware.robot import NetworkRobot, RobotError
 from pmrl.hardware.safety import SafetyTrip, SensorWatchdog
 from pmrl.hardware.trial_log import TrialLog
-from pmrl.hardware.walker import HardwareWalker, SectionResult, TrialSettings
+from pmrl.hardware.walker import HardwareWalker
 from pmrl.trainer import TrainResult, train
 
 TRIAL_LOG_DIR = "trial-logs"
@@ -86,61 +85,8 @@ class RobotWalker:
 
 
 def resolve_walker_table(table: dict[str, Any]) -> dict[str, Any]:
-    """Every ``pmrl.Walker`` key for the walker table ``table`` (validated by the Rust walker)."""
-    return dict(SimulatedWalker(config=table).config)
-
-
-def trial_settings(table: dict[str, Any]) -> TrialSettings:
-    """The hardware trial settings of a resolved walker table."""
-    shin = table["plant.shin_length_m"]
-    return TrialSettings(
-        discount_per_step=table["discount_per_step"],
-        reward=table["reward"],
-        survival_reward=table["survival_reward"],
-        fall_penalty=table["fall_penalty"],
-        torque_cost_weight=table["torque_cost_weight"],
-        velocity_weight=table["velocity_weight"],
-        fall_height_m=table["fall_height_m"],
-        time_limit_s=table["time_limit_s"],
-        step_limit=int(table["step_limit"]),
-        action=table["action"],
-        thigh_length_m=table["plant.thigh_length_m"],
-        shin_length_m=(shin, shin + table["plant.boom_right_shin_extra_length_m"]),
-        state_machine_steps=int(table["state_machine_steps"]),
-        state_machine=_prefixed(table, "state_machine."),
-    )
-
-
-def walking_controller(table: dict[str, Any]) -> WalkingController:
-    """The :class:`pmrl.WalkingController` of a resolved walker table, as the simulated walker
-    builds it (pattern, oscillator, PD gains, torque limit, debounce, initial phase)."""
-    tolerance = table["via_point_tolerance_rad"]
-    if table["pattern"] == "human":
-        pattern = NominalPattern.human(table["human_scale"], tolerance=tolerance)
-    else:
-        phases, hip, knee, _ = record_state_machine_gait(
-            _prefixed(table, "plant."), _prefixed(table, "state_machine."),
-            initial_hip_velocity=table["initial_hip_velocity_m_s"],
-            fall_height=table["fall_height_m"],
-        )
-        pattern = NominalPattern.from_samples(phases, hip, knee, tolerance=tolerance)
-    limit = table["torque_limit_n_m"]
-    return WalkingController(
-        pattern,
-        period=table["period_s"],
-        reset_phase=table["phase_reset_rad"],
-        position_gain=table["position_gain"],
-        stance_knee_position_gain=table["stance_knee_position_gain"],
-        velocity_gain=table["velocity_gain"],
-        torque_limit=limit if limit > 0 else None,
-        initial_phase=table["initial_phase_rad"],
-        min_swing=table["min_swing_s"],
-    )
-
-
-def _prefixed(table: dict[str, Any], prefix: str) -> dict[str, float]:
-    """The entries of ``table`` under ``prefix``, without it."""
-    return {k[len(prefix):]: v for k, v in table.items() if k.startswith(prefix)}
+    """Every ``pmrl.Walker`` key for the walker table ``table`` (validated by the Rust engine)."""
+    return dict(TrialEngine(config=table).config)
 
 
 def robot_train(
@@ -179,9 +125,8 @@ def robot_train(
             raise ValueError(f"config differs from the one saved in {resume}: resume takes none")
         config = saved
     assert config is not None
-    table = resolve_walker_table(config.walker)
-    controller = walking_controller(table)
-    settings = trial_settings(table)
+    engine = TrialEngine(config=config.walker)
+    table = dict(engine.config)
 
     def prepare(robot: NetworkRobot) -> None:
         if auto_reset:
@@ -208,10 +153,10 @@ def robot_train(
             robot.connect()
             if run_dir is None:
                 run_dir = Path(out_dir) / (run_name or _default_name(config))
-                walker = _walker(robot, controller, settings, table, prepare, run_dir)
+                walker = _walker(robot, engine, table, prepare, run_dir)
                 return train(config, out_dir=out_dir, run_name=run_dir.name,
                              progress=progress, walker=walker)
-            walker = _walker(robot, controller, settings, table, prepare, run_dir)
+            walker = _walker(robot, engine, table, prepare, run_dir)
             return train(resume=run_dir, progress=progress, walker=walker)
         except LINK_ERRORS as error:
             if run_dir is None or not _checkpoint_exists(run_dir) or failures >= retries:
@@ -225,13 +170,10 @@ def robot_train(
 
 
 def _walker(
-    robot: NetworkRobot, controller: WalkingController, settings: TrialSettings,
-    table: dict[str, Any], prepare: Callable[[NetworkRobot], None], run_dir: Path,
+    robot: NetworkRobot, engine: TrialEngine, table: dict[str, Any],
+    prepare: Callable[[NetworkRobot], None], run_dir: Path,
 ) -> RobotWalker:
-    hardware = HardwareWalker(
-        robot, controller, settings, start_phase=table["initial_phase_rad"],
-        start_stance="left", prepare_trial=prepare,
-    )
+    hardware = HardwareWalker(robot, engine, prepare_trial=prepare)
     return RobotWalker(hardware, table, run_dir / TRIAL_LOG_DIR)
 
 

@@ -3,7 +3,10 @@
 //! half cycle.
 //!
 //! - [`WalkerConfig`]: every setting, by key (plant and state machine included).
-//! - [`Walker`]: `reset(seed)` → the first section; `run_option(u)` → the next one.
+//! - [`TrialEngine`]: the trial around the controller for any plant, one reading per tick →
+//!   torques, and at a section, a fall or a limit the [`SectionResult`].
+//! - [`Walker`]: the Rapier plant stepping the engine; `reset(seed)` → the first section;
+//!   `run_option(u)` → the next one.
 //! - [`SectionResult`]: the state at the section and the option's discounted reward (eq. 15).
 //! - [`initial_step`]: the manually designed start of the gait (§III).
 //! - [`RewardFunction`]: eq. 12 or the survival reward of §IV, and its [`RewardTerms`].
@@ -12,6 +15,7 @@
 //! - [`HipPushes`]: horizontal impulses on the hip at given times (robustness tests).
 
 mod config;
+mod engine;
 pub mod initial_step;
 mod push;
 mod result;
@@ -23,8 +27,9 @@ pub use config::{
     action_name, pattern_name, reward_name, ActionKind, ConfigEntry, ConfigValue, PatternSource,
     RewardKind, WalkerConfig, MAX_PERIOD_S, MAX_TRIAL_STEPS, MAX_TRIAL_TICKS,
 };
+pub use engine::{Elapsed, EngineStep, StepScore, TrialEngine, MAX_ACTION_RAD};
 pub use push::{HipPush, HipPushes, MAX_PUSHES};
 pub use result::SectionResult;
 pub use reward::{OptionReturn, RewardFunction, RewardTerms};
-pub use simulated::{TickCommand, TickResult, Walker, MAX_ACTION_RAD};
+pub use simulated::{TickCommand, TickResult, Walker};
 pub use trace::Trace;

@@ -1,50 +1,34 @@
 //! [`Walker`]: the simulated trial, one call per Poincaré section.
 
-use super::config::{ActionKind, PatternSource, WalkerConfig};
+use super::engine::{Elapsed, TrialEngine};
 use super::initial_step::{pattern_start_state, standing_start_state, InitialNoise};
 use super::push::PushSchedule;
 use super::result::SectionResult;
-use super::reward::{OptionReturn, RewardFunction, RewardTerms};
-use super::trace::Trace;
-use crate::controller::{ControllerParams, WalkingController};
-use crate::gait::{Leg, Section};
+use super::WalkerConfig;
+use crate::controller::WalkingController;
 use crate::interrupt::{requested, Interrupt};
-use crate::oscillator::OscillatorParams;
-use crate::pattern::{JointKind, NominalPattern};
-use crate::pd::PdGains;
 use crate::plant::{BipedPlant, Coordinates};
-use crate::state_machine::{record_gait, RecordingOptions, StateMachineController};
-use crate::{Action, Error, Result, SensorReading};
+use crate::{Error, Result};
 
 mod tick_level;
 
 pub use tick_level::{TickCommand, TickResult};
-/// Largest accepted magnitude of an action's offsets, rad: a quarter turn, 2.6 times the
-/// presets' ±0.6 rad action clip. A larger offset would put the joint targets far beyond the
-/// joint stops (hip ±1.6 rad, knee −0.4…2.4 rad) and drive the servo against them.
-pub const MAX_ACTION_RAD: f64 = std::f64::consts::FRAC_PI_2;
 
 /// Where the walker is in its trial.
 #[derive(Debug, Clone, PartialEq)]
 enum Status {
     /// Constructed, never reset.
     NotReset,
-    /// At a section, waiting for the next action.
-    AtSection,
+    /// In an option-level trial: the engine says whether it waits at a section or is over.
+    Options,
     /// In a tick-level trial (see [`tick_level`]), waiting for the next command.
     Ticking,
     /// The trial is over (why).
     Over(String),
 }
 
-/// How an option run ends, besides reaching a section.
-struct Limits {
-    time_ticks: u64,
-    steps: u32,
-}
-
-/// The simulated walker: the Rapier plant, the walking controller and the reward, stepped at
-/// 1 kHz in Rust from one Poincaré section to the next.
+/// The simulated walker: the Rapier plant stepping the [`TrialEngine`] (walking controller,
+/// reward, limits) at 1 kHz in Rust from one Poincaré section to the next.
 ///
 /// ```
 /// use biped_sim::walker::{Walker, WalkerConfig};
@@ -56,72 +40,53 @@ struct Limits {
 /// # Ok::<(), biped_sim::Error>(())
 /// ```
 pub struct Walker {
-    config: WalkerConfig,
     plant: BipedPlant,
-    controller: WalkingController,
-    reward: RewardFunction,
-    limits: Limits,
+    engine: TrialEngine,
     /// The configured pushes by tick.
     pushes: PushSchedule,
-    /// Torques computed at the last tick, applied by the next plant step.
+    /// Torques the engine returned at the last reading, applied by the next plant step.
     pending_torques: [f64; 4],
-    /// Ticks since reset.
+    /// Plant steps since reset.
     ticks: u64,
-    /// Touchdowns since reset.
-    touchdowns: u32,
     status: Status,
-    /// The section of the last result, if at one.
-    section: Option<Section>,
 }
 
 impl Walker {
-    /// Builds the plant and the controller of `config` (validated). With the `"state_machine"`
-    /// pattern this records the state machine's gait first (a few simulated seconds).
+    /// Builds the plant and the trial engine of `config` (validated). With the
+    /// `"state_machine"` pattern this records the state machine's gait first (a few simulated
+    /// seconds).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming the first bad setting, or a pattern whose modulated
     /// via-points are missing for the configured action; [`Error::GaitFailed`] if the state
     /// machine cannot record its gait.
     pub fn new(config: WalkerConfig) -> Result<Self> {
-        config.validate()?;
-        let pattern = nominal_pattern(&config)?;
-        check_selection(&pattern, config.action)?;
-        let params = ControllerParams {
-            oscillator: OscillatorParams::from_period(config.period_s, config.phase_reset_rad),
-            pd: pd_gains(&config),
-            initial_phase_rad: config.initial_phase_rad,
-            initial_stance: Leg::Left,
-            min_swing_s: config.min_swing_s,
-        };
-        let controller = WalkingController::new(pattern, params)?;
+        let engine = TrialEngine::new(config)?;
+        let config = engine.config();
         let plant = BipedPlant::new(config.plant, false)?;
-        let dt = config.plant.timestep_s;
         Ok(Self {
-            reward: RewardFunction::new(&config),
-            limits: Limits {
-                time_ticks: (config.time_limit_s / dt).round() as u64,
-                steps: config.step_limit,
-            },
-            pushes: config.pushes.schedule(dt),
-            config,
+            pushes: config.pushes.schedule(config.plant.timestep_s),
             plant,
-            controller,
+            engine,
             pending_torques: [0.0; 4],
             ticks: 0,
-            touchdowns: 0,
             status: Status::NotReset,
-            section: None,
         })
     }
 
     /// The configuration in use.
     pub fn config(&self) -> &WalkerConfig {
-        &self.config
+        self.engine.config()
     }
 
     /// The walking controller (its pattern, phase, stance leg, desired motion).
     pub fn controller(&self) -> &WalkingController {
-        &self.controller
+        self.engine.controller()
+    }
+
+    /// The trial engine the plant steps.
+    pub fn engine(&self) -> &TrialEngine {
+        &self.engine
     }
 
     /// The plant (read-only: moving it would desynchronise the controller).
@@ -137,12 +102,12 @@ impl Walker {
     /// Whether the trial is over (or never started, or a tick-level trial runs): `run_option`
     /// needs a `reset` first.
     pub fn done(&self) -> bool {
-        self.status != Status::AtSection
+        !(self.status == Status::Options && self.engine.at_section())
     }
 
     /// Number of values `run_option` takes: 2 for `"hip_knee"`, 1 for `"knee"`.
     pub fn action_len(&self) -> usize {
-        self.config.action.len()
+        self.config().action.len()
     }
 
     /// Places the plant at the initial state of a trial reset with `seed` and returns it,
@@ -157,16 +122,14 @@ impl Walker {
     pub fn start_state(&mut self, seed: u64) -> Result<(Coordinates, Coordinates)> {
         self.status = Status::NotReset;
         self.ticks = 0;
-        self.touchdowns = 0;
-        self.section = None;
         self.plant.reset()?;
-        self.controller
-            .reset_to(self.config.initial_phase_rad, Leg::Left)?;
-        let noise = InitialNoise::draw(&self.config, seed);
-        if self.config.state_machine_steps == 0 {
-            pattern_start_state(&mut self.plant, &self.controller, &self.config, &noise)
+        self.engine.prepare()?;
+        let config = self.engine.config();
+        let noise = InitialNoise::draw(config, seed);
+        if config.state_machine_steps == 0 {
+            pattern_start_state(&mut self.plant, self.engine.controller(), config, &noise)
         } else {
-            standing_start_state(&mut self.plant, &self.config, &noise)
+            standing_start_state(&mut self.plant, config, &noise)
         }
     }
 
@@ -194,56 +157,20 @@ impl Walker {
     ) -> Result<SectionResult> {
         self.start_state(seed)?;
         self.status = Status::Over("reset failed".to_owned());
-        let mut ret = OptionReturn::new(self.config.discount_per_step);
-        if self.config.state_machine_steps == 0 {
-            self.pending_torques = self.controller.tick(&self.plant.sense(), 0.0)?;
-        } else if let Some(result) = self.run_state_machine(&mut ret, interrupt)? {
-            return Ok(result);
-        }
-        self.run(ret, false, 0.0, interrupt)
-    }
-
-    /// The state machine's initial steps: until `state_machine_steps` touchdowns, then the
-    /// walking controller takes over at the phase reset of the last touchdown. Returns the
-    /// result if the trial ended during them.
-    fn run_state_machine(
-        &mut self,
-        ret: &mut OptionReturn,
-        interrupt: &mut Interrupt<'_>,
-    ) -> Result<Option<SectionResult>> {
-        let mut machine = StateMachineController::new(self.config.state_machine, Leg::Left, 0.0)?;
-        loop {
-            self.check_interrupt(interrupt)?;
-            let reading = self.plant.sense();
-            let (torques, touchdown) = machine.tick(&reading)?;
-            if touchdown {
-                self.touchdowns += 1;
-                if self.touchdowns == self.config.state_machine_steps {
-                    let stance = machine.stance();
-                    let phase = self.config.phase_reset_rad + stance.phase_offset_rad();
-                    self.controller.reset_to(phase, stance)?;
-                    self.pending_torques = self.controller.tick(&reading, 0.0)?;
-                    return Ok(None);
-                }
-            }
-            let step = self.step_plant(&torques)?;
-            ret.push(step.reward, &step.terms);
-            let timed_out = self.ticks >= self.limits.time_ticks;
-            if step.fell || timed_out {
-                return Ok(Some(self.finish(*ret, None, step.fell, timed_out, None, 0)));
-            }
-        }
+        self.pending_torques = self.engine.begin(&self.plant.sense())?;
+        self.run(interrupt)
     }
 
     /// One option: applies `u` (`[θ_hip, θ_knee]` for `"hip_knee"`, `[θ_knee]` for `"knee"`,
     /// rad, added to the selected via-points of the swing leg, eq. 1-2 / 20) at the current
-    /// section and runs the 1 kHz loop — controller tick, plant step, reward, touchdown and
-    /// phase reset, fall check — until the next section, a fall, or the trial's time or step
-    /// limit. With `trace`, the result carries one row per tick.
+    /// section and runs the 1 kHz loop — plant step, then the engine's reward, fall check,
+    /// controller tick, touchdown and phase reset — until the next section, a fall, or the
+    /// trial's time or step limit. With `trace`, the result carries one row per tick.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a `u` of the wrong length, with a non-finite value or one
-    /// beyond [`MAX_ACTION_RAD`] (nothing moves, the trial goes on); [`Error::TrialOver`] before a reset or after the trial ended;
+    /// beyond [`super::MAX_ACTION_RAD`] (nothing moves, the trial goes on);
+    /// [`Error::TrialOver`] before a reset or after the trial ended;
     /// [`Error::SimulationDiverged`] if the physics fails (the trial is then over).
     pub fn run_option(&mut self, u: &[f64], trace: bool) -> Result<SectionResult> {
         self.run_option_interruptible(u, trace, &mut || false)
@@ -260,9 +187,9 @@ impl Walker {
         trace: bool,
         interrupt: &mut Interrupt<'_>,
     ) -> Result<SectionResult> {
-        let action = self.action(u)?;
+        self.engine.check_action(u)?;
         match &self.status {
-            Status::AtSection => {}
+            Status::Options => {}
             Status::NotReset => return Err(Error::TrialOver("never reset".to_owned())),
             Status::Ticking => {
                 return Err(Error::TrialOver(
@@ -271,10 +198,9 @@ impl Walker {
             }
             Status::Over(why) => return Err(Error::TrialOver(why.clone())),
         }
-        self.controller.set_action(action)?;
+        self.engine.act(u, trace)?;
         self.status = Status::Over("the last option failed".to_owned());
-        let ret = OptionReturn::new(self.config.discount_per_step);
-        self.run(ret, trace, self.reward.half_cycle(), interrupt)
+        self.run(interrupt)
     }
 
     /// Ends the trial with [`Error::Interrupted`] if `interrupt`, polled at this tick, asks to.
@@ -286,99 +212,32 @@ impl Walker {
         Ok(())
     }
 
-    /// Checks `u` and turns it into the controller's action.
-    fn action(&self, u: &[f64]) -> Result<Action> {
-        let expected = self.config.action.len();
-        if u.len() != expected {
-            return Err(Error::invalid(
-                "u",
-                format!("{} values", u.len()),
-                &format!(
-                    "{expected} value(s) for action {:?}",
-                    super::config::action_name(self.config.action)
-                ),
-            ));
-        }
-        if u.iter().any(|v| !v.is_finite() || v.abs() > MAX_ACTION_RAD) {
-            return Err(Error::invalid(
-                "u",
-                format!("{u:?}"),
-                &format!("finite offsets of at most {MAX_ACTION_RAD} rad in magnitude"),
-            ));
-        }
-        Ok(match self.config.action {
-            ActionKind::HipKnee => Action {
-                hip_rad: u[0],
-                knee_rad: u[1],
-            },
-            ActionKind::Knee => Action {
-                hip_rad: 0.0,
-                knee_rad: u[0],
-            },
-        })
-    }
-
-    /// The pattern loop from the current state to the next section or the end of the trial;
-    /// `section_reward` is paid on reaching the section.
-    fn run(
-        &mut self,
-        mut ret: OptionReturn,
-        trace: bool,
-        section_reward: f64,
-        interrupt: &mut Interrupt<'_>,
-    ) -> Result<SectionResult> {
-        let dt = self.config.plant.timestep_s;
-        let omega = self.controller.params().oscillator.frequency_rad_s;
-        let mut rows = trace.then(Trace::default);
-        let start_ticks = self.ticks;
+    /// The 1 kHz loop from the current state to the engine's next result: the plant steps the
+    /// pending torques, the engine takes the new reading and returns the next ones.
+    fn run(&mut self, interrupt: &mut Interrupt<'_>) -> Result<SectionResult> {
+        let elapsed = Elapsed {
+            ticks: 1,
+            dt_s: self.config().plant.timestep_s,
+        };
         loop {
             self.check_interrupt(interrupt)?;
             let torques = self.pending_torques;
-            let PlantStep {
-                reading,
-                mut reward,
-                mut terms,
-                fell,
-            } = self.step_plant(&torques)?;
-            if fell {
-                ret.push(reward, &terms);
-                return Ok(self.finish(ret, rows, true, false, None, start_ticks));
+            self.step_plant(&torques)?;
+            let step = self.engine.tick(&self.plant.sense(), &torques, elapsed)?;
+            if let Some(torques) = step.torques_n_m {
+                self.pending_torques = torques;
             }
-            let stance = self.controller.stance();
-            self.pending_torques = self.controller.tick(&reading, dt)?;
-            if self.controller.stance() != stance {
-                self.touchdowns += 1;
-            }
-            if let Some(rows) = rows.as_mut() {
-                let state = self.plant.state();
-                record(
-                    rows,
-                    &self.controller,
-                    &reading,
-                    state,
-                    self.pending_torques,
-                    omega,
-                );
-            }
-            let section = self.controller.section_crossed();
-            if section.is_some() {
-                reward += section_reward;
-                terms.survival += section_reward;
-            }
-            ret.push(reward, &terms);
-            let timed_out = self.ticks >= self.limits.time_ticks
-                || (self.limits.steps > 0 && self.touchdowns >= self.limits.steps);
-            if section.is_some() || timed_out {
-                return Ok(self.finish(ret, rows, false, timed_out, section, start_ticks));
+            if let Some(result) = step.result {
+                self.status = Status::Options;
+                return Ok(result);
             }
         }
     }
 
     /// One 1 ms physics step under `torques` (N·m), pushed if a push is due at this tick: steps
-    /// the plant, counts the tick, and
-    /// returns the new sensor reading, the step's reward (eq. 12 or zero, plus the fall penalty
-    /// when the hip dropped below the fall height) with its terms, and whether the robot fell.
-    fn step_plant(&mut self, torques: &[f64; 4]) -> Result<PlantStep> {
+    /// the plant and counts the tick. A torque beyond the plant's bound is reported as a
+    /// physical bound exceeded (the gains are too high), not as a bad argument.
+    fn step_plant(&mut self, torques: &[f64; 4]) -> Result<()> {
         let stepped = match self.pushes.impulse_at(self.ticks) {
             Some(impulse) => self.plant.step_with_hip_impulse(torques, impulse),
             None => self.plant.step(torques),
@@ -396,145 +255,6 @@ impl Walker {
             other => other,
         })?;
         self.ticks += 1;
-        let reading = self.plant.sense();
-        let fell = self.plant.hip_height_m() < self.config.fall_height_m;
-        let forward = reading.hip_velocity_m_s[0];
-        let mut reward = self.reward.step(torques, forward);
-        let mut terms = self.reward.terms(torques, forward);
-        if fell {
-            reward += self.reward.fall();
-            terms.fall += self.reward.fall();
-        }
-        Ok(PlantStep {
-            reading,
-            reward,
-            terms,
-            fell,
-        })
+        Ok(())
     }
-
-    /// The result at the current state of the option that started at tick `start_ticks`;
-    /// updates the status.
-    fn finish(
-        &mut self,
-        ret: OptionReturn,
-        trace: Option<Trace>,
-        fell: bool,
-        timed_out: bool,
-        section: Option<Section>,
-        start_ticks: u64,
-    ) -> SectionResult {
-        let (d, d_dot) = self.plant.stance_state(self.controller.stance());
-        self.section = section;
-        self.status = if fell {
-            Status::Over("the robot fell".to_owned())
-        } else if timed_out {
-            Status::Over("the time or step limit was reached".to_owned())
-        } else {
-            Status::AtSection
-        };
-        SectionResult {
-            x: [d, d_dot],
-            section,
-            discounted_reward: ret.discounted,
-            discount: ret.discount,
-            reward: ret.undiscounted,
-            ticks: self.ticks - start_ticks,
-            fell,
-            timed_out,
-            time_s: self.plant.time_s(),
-            steps: self.touchdowns,
-            hip_position_m: self.plant.hip_position_m(),
-            reward_terms: ret.terms,
-            trace,
-        }
-    }
-}
-
-/// What one 1 ms plant step of [`Walker::step_plant`] produced.
-struct PlantStep {
-    reading: SensorReading,
-    /// The step's reward, fall penalty included (the one sum the learner sees).
-    reward: f64,
-    /// The same reward's terms.
-    terms: RewardTerms,
-    fell: bool,
-}
-
-/// Appends one tick to the trace.
-fn record(
-    rows: &mut Trace,
-    controller: &WalkingController,
-    reading: &SensorReading,
-    (q, qd): (Coordinates, Coordinates),
-    torques: [f64; 4],
-    omega: f64,
-) {
-    let phase = controller.phase_rad();
-    rows.time_s.push(reading.time_s);
-    rows.q.push(q);
-    rows.qd.push(qd);
-    rows.torques_n_m.push(torques);
-    rows.phase_rad.push(phase);
-    rows.stance.push(controller.stance());
-    rows.desired_rad.push(controller.desired(phase, 0));
-    rows.desired_velocity_rad_s
-        .push(controller.desired(phase, 1).map(|v| v * omega));
-    rows.desired_acceleration_rad_s2
-        .push(controller.desired(phase, 2).map(|a| a * omega * omega));
-    rows.foot_contact.push(reading.foot_contact);
-}
-
-/// The configured PD gains.
-fn pd_gains(config: &WalkerConfig) -> PdGains {
-    PdGains {
-        position_gain_n_m_per_rad: config.position_gain,
-        stance_knee_position_gain_n_m_per_rad: config.stance_knee_position_gain,
-        velocity_gain_n_m_s_per_rad: config.velocity_gain,
-        torque_limit_n_m: (config.torque_limit_n_m > 0.0).then_some(config.torque_limit_n_m),
-    }
-}
-
-/// The nominal pattern of `config`.
-fn nominal_pattern(config: &WalkerConfig) -> Result<NominalPattern> {
-    match config.pattern {
-        PatternSource::Human => {
-            let options = crate::pattern::CsvOptions {
-                tolerance_rad: config.via_point_tolerance_rad,
-                ..crate::pattern::CsvOptions::human(config.human_scale)
-            };
-            NominalPattern::from_csv_str(crate::pattern::HUMAN_GAIT_CSV, &options)
-        }
-        PatternSource::StateMachine => {
-            let options = RecordingOptions {
-                initial_hip_velocity_m_s: config.initial_hip_velocity_m_s,
-                ..RecordingOptions::default()
-            };
-            record_gait(
-                &config.plant,
-                &config.state_machine,
-                &options,
-                config.fall_height_m,
-            )?
-            .pattern(config.via_point_tolerance_rad)
-        }
-    }
-}
-
-/// Every joint the action moves must have selected via-points.
-fn check_selection(pattern: &NominalPattern, action: ActionKind) -> Result<()> {
-    let kinds: &[JointKind] = match action {
-        ActionKind::HipKnee => &[JointKind::Hip, JointKind::Knee],
-        ActionKind::Knee => &[JointKind::Knee],
-    };
-    for &kind in kinds {
-        if pattern.joint(kind).selected().is_empty() {
-            return Err(Error::invalid(
-                "pattern",
-                format!("no selected {kind:?} via-point"),
-                "a pattern with via-points in the late swing of every joint the action moves",
-            ));
-        }
-    }
-    Ok(())
 }

@@ -1,7 +1,9 @@
 //! The optional per-tick record of an option, for plots and tests.
 
+use crate::controller::WalkingController;
 use crate::gait::Leg;
 use crate::plant::Coordinates;
+use crate::SensorReading;
 
 /// One row per control tick (1 ms), each column a vector of the same length. A row holds the
 /// reading the controller ticked on (time, state, contacts), the torques it computed (applied
@@ -39,5 +41,33 @@ impl Trace {
     /// Whether there are no rows.
     pub fn is_empty(&self) -> bool {
         self.time_s.is_empty()
+    }
+
+    /// Appends the tick of `controller` on `reading` that computed `torques` (N·m); q and q̇
+    /// are the reading's hip position and joint angles, and their rates.
+    pub(crate) fn push_row(
+        &mut self,
+        controller: &WalkingController,
+        reading: &SensorReading,
+        torques: [f64; 4],
+    ) {
+        let omega = controller.params().oscillator.frequency_rad_s;
+        let phase = controller.phase_rad();
+        let [x, y] = reading.hip_position_m;
+        let [vx, vy] = reading.hip_velocity_m_s;
+        let [a0, a1, a2, a3] = reading.joint_angles_rad;
+        let [r0, r1, r2, r3] = reading.joint_velocities_rad_s;
+        self.time_s.push(reading.time_s);
+        self.q.push([x, y, a0, a1, a2, a3]);
+        self.qd.push([vx, vy, r0, r1, r2, r3]);
+        self.torques_n_m.push(torques);
+        self.phase_rad.push(phase);
+        self.stance.push(controller.stance());
+        self.desired_rad.push(controller.desired(phase, 0));
+        self.desired_velocity_rad_s
+            .push(controller.desired(phase, 1).map(|v| v * omega));
+        self.desired_acceleration_rad_s2
+            .push(controller.desired(phase, 2).map(|a| a * omega * omega));
+        self.foot_contact.push(reading.foot_contact);
     }
 }

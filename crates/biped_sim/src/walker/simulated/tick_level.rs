@@ -3,14 +3,15 @@
 //!
 //! The trial starts where [`Walker::start_state`] places the robot (the state the option-level
 //! trial's initial step starts from), and each call holds one [`TickCommand`] for a number of
-//! 1 ms plant steps (a frame skip). The reward of every step is the walker's own
-//! ([`Walker::step_plant`]), so both levels pay the same reward for the same motion.
+//! 1 ms plant steps (a frame skip). The reward and fall test of every step are the trial
+//! engine's ([`crate::walker::TrialEngine::score`]), so both levels pay the same reward for the
+//! same motion.
 
-use super::{PlantStep, Status, Walker};
+use super::{Status, Walker};
 use crate::pd::{check_gain, pd_torque};
 use crate::plant::Coordinates;
 use crate::walker::config::RewardKind;
-use crate::walker::{OptionReturn, RewardTerms};
+use crate::walker::{OptionReturn, RewardTerms, StepScore};
 use crate::{Error, Result, JOINT_COUNT};
 
 /// What the outside policy applies for the next ticks, joints in `[hip_L, knee_L, hip_R,
@@ -124,7 +125,7 @@ impl Walker {
     /// [`Error::InvalidParameter`] for `reward = "survival"`, which pays per half cycle and so
     /// needs the walking controller's sections; plant errors.
     pub fn reset_ticks(&mut self, seed: u64) -> Result<TickResult> {
-        if self.config.reward == RewardKind::Survival {
+        if self.config().reward == RewardKind::Survival {
             return Err(Error::invalid(
                 "reward",
                 "\"survival\"",
@@ -134,7 +135,7 @@ impl Walker {
         }
         self.start_state(seed)?;
         self.status = Status::Ticking;
-        let ret = OptionReturn::new(self.config.discount_per_step);
+        let ret = OptionReturn::new(self.config().discount_per_step);
         Ok(self.tick_result(&ret, 0, [0.0; JOINT_COUNT], false, false))
     }
 
@@ -154,15 +155,15 @@ impl Walker {
         match &self.status {
             Status::Ticking => {}
             Status::Over(why) => return Err(Error::TrialOver(why.clone())),
-            Status::NotReset | Status::AtSection => {
+            Status::NotReset | Status::Options => {
                 return Err(Error::TrialOver(
                     "no tick-level trial: call reset_ticks".to_owned(),
                 ))
             }
         }
         self.status = Status::Over("the last ticks failed".to_owned());
-        let limit = self.config.torque_limit_n_m;
-        let mut ret = OptionReturn::new(self.config.discount_per_step);
+        let limit = self.config().torque_limit_n_m;
+        let mut ret = OptionReturn::new(self.config().discount_per_step);
         let mut applied = [0.0; JOINT_COUNT];
         let start_ticks = self.ticks;
         for _ in 0..ticks {
@@ -175,14 +176,14 @@ impl Walker {
                     t
                 }
             });
-            let PlantStep {
+            self.step_plant(&applied)?;
+            let StepScore {
                 reward,
                 terms,
                 fell,
-                ..
-            } = self.step_plant(&applied)?;
+            } = self.engine.score(&applied, &self.plant.sense());
             ret.push(reward, &terms);
-            let timed_out = self.ticks >= self.limits.time_ticks;
+            let timed_out = self.ticks >= self.engine.time_limit_ticks();
             if fell || timed_out {
                 self.status = Status::Over(
                     if fell {
