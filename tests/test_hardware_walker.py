@@ -5,9 +5,8 @@ simulated walker itself (the Rust loop); bad actions and calls out of order rais
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
-from tests_support import LOCKSTEP, lockstep_robot, sample_sensor_frame, sim_robot
+from tests_support import LOCKSTEP, lockstep_robot, sim_robot
 
 import pmrl
 from pmrl.hardware import NetworkRobot, SensorWatchdog

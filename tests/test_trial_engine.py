@@ -121,7 +121,7 @@ def test_lost_ticks_repeat_the_step_reward_and_count_towards_the_limit():
     assert a is not None and b is not None and a.timed_out and b.timed_out
     assert (a.ticks, a.discount, a.reward, a.discounted_reward) == (
         b.ticks, b.discount, b.reward, b.discounted_reward)
-    assert b.ticks == 6 and b.discount == gamma**6 or math.isclose(b.discount, gamma**6)
+    assert b.ticks == 6 and math.isclose(b.discount, gamma**6, rel_tol=1e-12)
 
 
 def test_bad_readings_raise_and_change_nothing():

@@ -88,7 +88,7 @@ class HardwareWalker:
             self.robot.arm()
             frame = self.robot.read()
             self._previous_us = frame.timestamp_us
-            self._send(frame, self.engine.begin(*_reading(frame)))
+            self._send(frame, self.engine.begin(*_reading(frame)).tolist())
             return self._run()
         except BaseException as error:
             self._stop(error)
@@ -120,7 +120,7 @@ class HardwareWalker:
             )
             self._previous_us = frame.timestamp_us
             if torques is not None:
-                self._send(frame, torques)
+                self._send(frame, torques.tolist())
             result = self.engine.result
             if result is None:
                 continue
@@ -144,7 +144,9 @@ class HardwareWalker:
             self.trial_log.abort(f"{type(error).__name__}: {error}")
 
 
-def _reading(frame: SensorFrame) -> tuple[Any, ...]:
+def _reading(frame: SensorFrame) -> tuple[
+    float, Sequence[float], Sequence[float], tuple[bool, bool], Sequence[float], Sequence[float]
+]:
     """A frame as the engine's reading arguments (time s, angles, rates, contacts, hip)."""
     return (frame.timestamp_us / US_PER_S, frame.joint_angles, frame.joint_velocities,
             frame.foot_contact, frame.hip_position, frame.hip_velocity)

@@ -19,6 +19,7 @@
 
 mod action;
 mod build;
+mod checks;
 mod stance_state;
 
 pub use action::MAX_ACTION_RAD;
@@ -31,6 +32,7 @@ use crate::controller::WalkingController;
 use crate::gait::{Leg, Section};
 use crate::state_machine::StateMachineController;
 use crate::{Error, Result, SensorReading, JOINT_COUNT};
+use checks::{check_elapsed, check_reading};
 use stance_state::LegGeometry;
 
 /// How much time passed between the previous reading and this one.
@@ -91,7 +93,7 @@ enum Phase {
 /// use biped_sim::plant::BipedPlant;
 /// use biped_sim::walker::{Elapsed, TrialEngine, WalkerConfig};
 /// let config = WalkerConfig::default();
-/// let mut engine = TrialEngine::new(config.clone())?;
+/// let mut engine = TrialEngine::new(config)?;
 /// let mut plant = BipedPlant::new(config.plant, false)?;
 /// let mut torques = engine.begin(&plant.sense())?;
 /// let elapsed = Elapsed { ticks: 1, dt_s: config.plant.timestep_s };
@@ -418,7 +420,9 @@ impl TrialEngine {
     /// φ_reset of the new stance leg and ticked on the same reading.
     fn machine_tick(&mut self, reading: &SensorReading) -> Result<[f64; JOINT_COUNT]> {
         let Phase::StateMachine(machine) = &mut self.phase else {
-            return Err(Error::TrialOver("the state machine is not running".to_owned()));
+            return Err(Error::TrialOver(
+                "the state machine is not running".to_owned(),
+            ));
         };
         let clocked = SensorReading {
             time_s: self.ticks as f64 * self.config.plant.timestep_s,
@@ -436,6 +440,8 @@ impl TrialEngine {
         let phase = self.config.phase_reset_rad + stance.phase_offset_rad();
         self.controller.reset_to(phase, stance)?;
         self.phase = Phase::Pattern;
+        // The first result's `ticks` counts the pattern's ticks; its return covers the machine's.
+        self.option_start = self.ticks;
         self.controller.tick(reading, 0.0)
     }
 
@@ -478,51 +484,4 @@ impl TrialEngine {
             }),
         }
     }
-}
-
-/// Every value of a reading must be finite.
-fn check_reading(reading: &SensorReading) -> Result<()> {
-    let fields: [(&str, &[f64]); 5] = [
-        ("time", std::slice::from_ref(&reading.time_s)),
-        ("joint_angles", &reading.joint_angles_rad),
-        ("joint_velocities", &reading.joint_velocities_rad_s),
-        ("hip_position", &reading.hip_position_m),
-        ("hip_velocity", &reading.hip_velocity_m_s),
-    ];
-    for (name, values) in fields {
-        if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
-            return Err(Error::invalid(name, bad, "finite values"));
-        }
-    }
-    Ok(())
-}
-
-/// The applied torques must be finite, and the time since the last reading at least one tick
-/// of `timestep_s` and less than `max_step_s` (half a gait period, in which one reading crosses
-/// at most one section).
-fn check_elapsed(
-    applied_n_m: &[f64; JOINT_COUNT],
-    elapsed: Elapsed,
-    max_step_s: f64,
-    timestep_s: f64,
-) -> Result<()> {
-    if let Some(bad) = applied_n_m.iter().find(|v| !v.is_finite()) {
-        return Err(Error::invalid("applied_torques", bad, "finite values"));
-    }
-    let max_ticks = (max_step_s / timestep_s).ceil() as u64;
-    if !(1..=max_ticks).contains(&elapsed.ticks) {
-        return Err(Error::invalid(
-            "ticks",
-            elapsed.ticks,
-            &format!("1 to {max_ticks} ticks since the last reading (half a gait period)"),
-        ));
-    }
-    if !(elapsed.dt_s.is_finite() && (0.0..max_step_s).contains(&elapsed.dt_s)) {
-        return Err(Error::invalid(
-            "dt",
-            elapsed.dt_s,
-            &format!("a time step in [0, {max_step_s}) s (half a gait period)"),
-        ));
-    }
-    Ok(())
 }

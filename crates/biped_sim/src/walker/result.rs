@@ -22,7 +22,8 @@ pub struct SectionResult {
     pub discount: f64,
     /// `Σ r(k)`, undiscounted.
     pub reward: f64,
-    /// Plant steps (1 ms ticks) in the option.
+    /// Plant steps (1 ms ticks) in the option; for the first result after the state machine's
+    /// steps, those since its handover to the pattern (`discount` covers the whole start).
     pub ticks: u64,
     /// Whether the hip fell below the fall height (the trial is over; do not bootstrap).
     pub fell: bool,

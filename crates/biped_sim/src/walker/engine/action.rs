@@ -20,10 +20,7 @@ pub(crate) fn parse(kind: ActionKind, u: &[f64]) -> Result<Action> {
         return Err(Error::invalid(
             "u",
             format!("{} values", u.len()),
-            &format!(
-                "{expected} value(s) for action {:?}",
-                action_name(kind)
-            ),
+            &format!("{expected} value(s) for action {:?}", action_name(kind)),
         ));
     }
     if u.iter().any(|v| !v.is_finite() || v.abs() > MAX_ACTION_RAD) {

@@ -86,7 +86,10 @@ mod tests {
             plant.set_state(&q, &qd).unwrap();
             let reading = plant.sense();
             for leg in Leg::BOTH {
-                assert_eq!(geometry.stance_state(&reading, leg), plant.stance_state(leg));
+                assert_eq!(
+                    geometry.stance_state(&reading, leg),
+                    plant.stance_state(leg)
+                );
             }
         }
     }
