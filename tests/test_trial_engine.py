@@ -137,6 +137,7 @@ def test_bad_readings_raise_and_change_nothing():
         ((*good, zero), {"dt": -0.001}, "dt"),
         ((*good[:3], [True], *good[4:], zero), {}, "foot_contact"),
         ((*good[:1], [0.0] * 3, *good[2:], zero), {}, "joint_angles"),
+        ((good[0], [1e308, -1e308, 1e308, -1e308], *good[2:], zero), {}, "reading"),
     ]
     for args, kwargs, name in bad_calls:
         with pytest.raises(ValueError, match=name):

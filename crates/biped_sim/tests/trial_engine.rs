@@ -150,9 +150,12 @@ fn bad_readings_and_calls_out_of_order_change_nothing() {
     nan.joint_velocities_rad_s[2] = f64::NAN;
     let mut inf = good;
     inf.hip_position_m[1] = f64::INFINITY;
+    let mut overflowing = good;
+    overflowing.joint_angles_rad = [1e308, -1e308, 1e308, -1e308];
     for (reading, torques, elapsed) in [
         (nan, [0.0; 4], one),
         (inf, [0.0; 4], one),
+        (overflowing, [0.0; 4], one),
         (good, [f64::NAN, 0.0, 0.0, 0.0], one),
         (good, [0.0; 4], Elapsed { ticks: 0, ..one }),
         (

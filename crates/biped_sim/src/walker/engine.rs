@@ -252,10 +252,9 @@ impl TrialEngine {
     /// the next torques and, at a section, a fall or a limit, the option's result.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a non-finite reading or torque, `elapsed.ticks` = 0 or
-    /// a bad `elapsed.dt_s` (nothing changes); [`Error::TrialOver`] if no option runs (never
-    /// begun, at a section without an action, or over); a controller error (the trial is then
-    /// over).
+    /// [`Error::InvalidParameter`] for a non-finite reading or torque, a bad `elapsed`, or a
+    /// reading the controllers refuse (nothing changes); [`Error::TrialOver`] if no option runs
+    /// (never begun, at a section without an action, or over).
     pub fn tick(
         &mut self,
         reading: &SensorReading,
@@ -275,9 +274,24 @@ impl TrialEngine {
             }
             Phase::Over(why) => return Err(Error::TrialOver(why.clone())),
         }
+        let saved = (
+            self.ticks,
+            self.touchdowns,
+            self.option_start,
+            self.ret,
+            self.phase.clone(),
+        );
         let advanced = self.advance(reading, applied_n_m, elapsed);
         if advanced.is_err() {
-            self.phase = Phase::Over("a tick failed".to_owned());
+            // A reading the controllers refuse (one so extreme that the PD torques overflow)
+            // changes nothing, as a bad argument.
+            (
+                self.ticks,
+                self.touchdowns,
+                self.option_start,
+                self.ret,
+                self.phase,
+            ) = saved;
         }
         advanced
     }
@@ -438,11 +452,15 @@ impl TrialEngine {
         }
         let stance = machine.stance();
         let phase = self.config.phase_reset_rad + stance.phase_offset_rad();
-        self.controller.reset_to(phase, stance)?;
+        // On a clone (once per trial), so that a refused reading leaves the controller as it was.
+        let mut controller = self.controller.clone();
+        controller.reset_to(phase, stance)?;
+        let torques = controller.tick(reading, 0.0)?;
+        self.controller = controller;
         self.phase = Phase::Pattern;
         // The first result's `ticks` counts the pattern's ticks; its return covers the machine's.
         self.option_start = self.ticks;
-        self.controller.tick(reading, 0.0)
+        Ok(torques)
     }
 
     /// The result of the option ending at `reading`; the engine waits at the section or the
