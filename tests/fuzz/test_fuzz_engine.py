@@ -4,6 +4,7 @@ valid readings return finite torques (or None at the end of the trial)."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from fuzz_support import arrays_like, check_call, junk
 from hypothesis import given
@@ -39,7 +40,8 @@ def test_ticks_raise_only_value_or_type_errors_and_rejections_change_nothing(
               st.one_of(st.tuples(st.booleans(), st.booleans()), junk),
               arrays_like(2), arrays_like(2)]
     for _ in range(data.draw(st.integers(1, 6))):
-        sim.step(torques)
+        # Clipped as the robot's driver does: an accepted fuzzed reading may ask for any torque.
+        sim.step(np.clip(torques, -8.0, 8.0))
         args = reading(sim)
         slot = data.draw(st.integers(0, 7))
         if slot < 6:
