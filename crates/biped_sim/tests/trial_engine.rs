@@ -185,4 +185,16 @@ fn bad_readings_and_calls_out_of_order_change_nothing() {
     plant.step(&[0.0; 4]).unwrap();
     assert!(engine.tick(&plant.sense(), &[0.0; 4], one).is_ok());
     assert_eq!(engine.ticks(), 1);
+    // A trial whose first reading the controller refuses never runs.
+    let mut fresh = TrialEngine::new(WalkerConfig::simulation()).unwrap();
+    let refused = fresh.begin(&overflowing).unwrap_err();
+    assert!(
+        matches!(refused, Error::InvalidParameter { .. }),
+        "{refused}"
+    );
+    let over = fresh.tick(&good, &[0.0; 4], one).unwrap_err();
+    assert!(
+        matches!(over, Error::TrialOver(_)) && !fresh.running(),
+        "{over}"
+    );
 }

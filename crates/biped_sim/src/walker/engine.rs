@@ -235,16 +235,18 @@ impl TrialEngine {
         self.prepare()?;
         self.ret = OptionReturn::new(self.config.discount_per_step);
         self.section_reward = 0.0;
-        self.phase = Phase::Over("the trial failed to begin".to_owned());
-        let torques = if self.config.state_machine_steps == 0 {
+        let begun = if self.config.state_machine_steps == 0 {
             self.phase = Phase::Pattern;
-            self.controller.tick(reading, 0.0)?
+            self.controller.tick(reading, 0.0)
         } else {
             let machine = StateMachineController::new(self.config.state_machine, Leg::Left, 0.0)?;
             self.phase = Phase::StateMachine(Box::new(machine));
-            self.machine_tick(reading)?
+            self.machine_tick(reading)
         };
-        Ok(torques)
+        if begun.is_err() {
+            self.phase = Phase::Over("the trial failed to begin".to_owned());
+        }
+        begun
     }
 
     /// The reading after the plant stepped the last torques: `applied_n_m` are the torques it
