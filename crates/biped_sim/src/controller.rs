@@ -212,19 +212,7 @@ impl WalkingController {
                 &format!("a time step in [0, {max_step}) s (half a gait period)"),
             ));
         }
-        let fields: [(&str, &[f64]); 5] = [
-            ("time", std::slice::from_ref(&reading.time_s)),
-            ("joint_angles", &reading.joint_angles_rad),
-            ("joint_velocities", &reading.joint_velocities_rad_s),
-            ("hip_position", &reading.hip_position_m),
-            ("hip_velocity", &reading.hip_velocity_m_s),
-        ];
-        for (name, values) in fields {
-            if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
-                return Err(Error::invalid(name, bad, "finite values"));
-            }
-        }
-        Ok(())
+        reading.check_finite()
     }
 
     /// The section crossed in the last tick, if any.

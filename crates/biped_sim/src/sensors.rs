@@ -35,3 +35,22 @@ pub struct SensorReading {
     /// Hip velocity `[ẋ, ẏ]`, m/s.
     pub hip_velocity_m_s: [f64; 2],
 }
+
+impl SensorReading {
+    /// Every value of the reading must be finite; the error names the first field that is not.
+    pub fn check_finite(&self) -> crate::Result<()> {
+        let fields: [(&str, &[f64]); 5] = [
+            ("time", std::slice::from_ref(&self.time_s)),
+            ("joint_angles", &self.joint_angles_rad),
+            ("joint_velocities", &self.joint_velocities_rad_s),
+            ("hip_position", &self.hip_position_m),
+            ("hip_velocity", &self.hip_velocity_m_s),
+        ];
+        for (name, values) in fields {
+            if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
+                return Err(crate::Error::invalid(name, bad, "finite values"));
+            }
+        }
+        Ok(())
+    }
+}

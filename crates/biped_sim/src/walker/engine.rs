@@ -32,7 +32,7 @@ use crate::controller::WalkingController;
 use crate::gait::{Leg, Section};
 use crate::state_machine::StateMachineController;
 use crate::{Error, Result, SensorReading, JOINT_COUNT};
-use checks::{check_elapsed, check_reading};
+use checks::check_elapsed;
 use stance_state::LegGeometry;
 
 /// How much time passed between the previous reading and this one.
@@ -231,7 +231,7 @@ impl TrialEngine {
     /// [`Error::InvalidParameter`] for a non-finite reading (nothing changes); a controller
     /// error (the trial is then over).
     pub fn begin(&mut self, reading: &SensorReading) -> Result<[f64; JOINT_COUNT]> {
-        check_reading(reading)?;
+        reading.check_finite()?;
         self.prepare()?;
         self.ret = OptionReturn::new(self.config.discount_per_step);
         self.section_reward = 0.0;
@@ -263,7 +263,7 @@ impl TrialEngine {
         applied_n_m: &[f64; JOINT_COUNT],
         elapsed: Elapsed,
     ) -> Result<EngineStep> {
-        check_reading(reading)?;
+        reading.check_finite()?;
         let max_step_s = std::f64::consts::PI / self.controller.params().oscillator.frequency_rad_s;
         check_elapsed(applied_n_m, elapsed, max_step_s, self.timestep_s())?;
         match &self.phase {

@@ -1,25 +1,9 @@
-//! The checks at the engine's boundary, run before anything changes: a reading and the
-//! torques a plant applied must be finite, the time since the last reading sane.
+//! The checks at the engine's boundary, run before anything changes: the torques a plant
+//! applied must be finite, the time since the last reading sane (a reading's own values are
+//! checked by `SensorReading::check_finite`).
 
 use super::Elapsed;
-use crate::{Error, Result, SensorReading, JOINT_COUNT};
-
-/// Every value of a reading must be finite.
-pub(super) fn check_reading(reading: &SensorReading) -> Result<()> {
-    let fields: [(&str, &[f64]); 5] = [
-        ("time", std::slice::from_ref(&reading.time_s)),
-        ("joint_angles", &reading.joint_angles_rad),
-        ("joint_velocities", &reading.joint_velocities_rad_s),
-        ("hip_position", &reading.hip_position_m),
-        ("hip_velocity", &reading.hip_velocity_m_s),
-    ];
-    for (name, values) in fields {
-        if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
-            return Err(Error::invalid(name, bad, "finite values"));
-        }
-    }
-    Ok(())
-}
+use crate::{Error, Result, JOINT_COUNT};
 
 /// The applied torques must be finite, and the time since the last reading at least one tick
 /// of `timestep_s` and less than `max_step_s` (half a gait period, in which one reading crosses
