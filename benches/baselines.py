@@ -133,12 +133,19 @@ def write_report(out: Path, docs: Path, figure: Path, command: str) -> None:
         for method, rs in results.items()
         if rs
     )
+    missing = [method for method in METHODS if not results.get(method)]
+    not_run = (
+        f"Not run yet (no saved result under `{out}`): {', '.join(f'`{m}`' for m in missing)}.\n"
+        if missing
+        else ""
+    )
     relative = figure.relative_to(docs.parent) if figure.is_relative_to(docs.parent) else figure
     docs.parent.mkdir(parents=True, exist_ok=True)
     docs.write_text(
         DOC_TEMPLATE.format(
             command=f"python benches/baselines.py {command}".strip(),
             table=markdown_table(results),
+            not_run=not_run,
             settings=settings,
             figure=relative,
         )
@@ -160,6 +167,7 @@ training trials before it. Cells: median [min-max] over seeds; a seed that never
 as "none" (beyond its budget), and "-" means no seed did.
 
 {table}
+{not_run}
 ![Success rate against trials]({figure})
 
 ## Settings

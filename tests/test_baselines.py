@@ -145,6 +145,7 @@ def test_bench_runs_in_pieces_and_resumes(tmp_path, capsys):
     assert "| cmaes-const | 2 | 4 trials | 0/2 |" in table
     assert "| cmaes-linear | 1 |" in table
     assert "images/baselines.png" in table
+    assert "Not run yet" in table and "`sac`, `ppo`, `sac-biped`" in table
     assert (tmp_path / "docs" / "images" / "baselines.png").stat().st_size > 10_000
     with pytest.raises(SystemExit):
         bench.main(["--methods", "dqn", *paths])
