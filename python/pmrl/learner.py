@@ -286,13 +286,16 @@ class PoincareLearner:
         value_target = value_here + c.value_learning_rate * td_error
         self._value.update(t.x, [value_target])
 
+        # A(x) and the exploration scale this option was drawn with, before either is updated.
+        mean = np.asarray(self._policy.predict(t.x))
+        scale = self.exploration_scale
         if c.sigma_learning_rate > 0 and t.sigma > 0:
-            self._learn_exploration_scale(t, td_error)
+            self._learn_exploration_scale(t, td_error, mean, scale)
 
-        nominal = self._nominal_action(t.x)
+        nominal = np.clip(mean, self._low, self._high)
         policy_step = c.policy_learning_rate * self._ascent_direction(t.section, t.x, nominal)
         if c.policy_trust_region > 0:
-            bound = c.policy_trust_region * t.sigma * self.exploration_scale
+            bound = c.policy_trust_region * t.sigma * scale
             policy_step = np.clip(policy_step, -bound, bound)
         policy_target = np.clip(nominal + policy_step, self._low, self._high)
         self._policy.update(t.x, policy_target)
@@ -304,9 +307,14 @@ class PoincareLearner:
             policy_target=tuple(float(v) for v in policy_target),
         )
 
-    def _learn_exploration_scale(self, t: SectionTransition, td_error: float) -> None:
-        mean = np.asarray(self._policy.predict(t.x))
-        z = (t.u - mean) / (t.sigma * self.exploration_scale)
+    def _learn_exploration_scale(
+        self,
+        t: SectionTransition,
+        td_error: float,
+        mean: NDArray[np.float64],
+        scale: NDArray[np.float64],
+    ) -> None:
+        z = (t.u - mean) / (t.sigma * scale)
         step = self._config.sigma_learning_rate * td_error * (z * z - 1.0)
         self._log_scale = np.clip(self._log_scale + step, *self._log_scale_bounds)
 
