@@ -14,6 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 from pmrl import LearnerConfig, PoincareLearner, SectionTransition
 from pmrl._core import RFWR
@@ -583,21 +584,41 @@ def test_each_model_family_forgets_with_its_own_lambda() -> None:
     assert [model.forgetting for model in models] == [1.0] * 4
 
 
+def _policy_step(config: LearnerConfig, sigma: float) -> NDArray[np.float64]:
+    """eq. 19's step for one transition, after giving V and the map a slope to climb."""
+    x, u, x_next = np.array([0.0, 0.1]), np.array([0.05, -0.05]), np.array([0.01, 0.2])
+    learner = PoincareLearner(config)
+    for _ in range(30):
+        learner.value_model.update(np.array([0.01, 0.3]), [1.0])
+        learner.value_model.update(np.array([0.01, 0.1]), [0.0])
+    for du in (-0.05, 0.0, 0.05):
+        learner.poincare_maps[0].update(np.array([0.0, 0.1, du, -du]), [0.01, 0.2 + du])
+    transition = SectionTransition(x, 0, u, 0.1, 0.9, x_next, fell=False, sigma=sigma)
+    return np.array(learner.learn(transition).policy_step)
+
+
 def test_the_trust_region_bounds_each_policy_step_by_kappa_sigma() -> None:
     """The same transition with and without κ: the step is eq. 19's, clipped to ±κ·σ."""
-    x, u, x_next = np.array([0.0, 0.1]), np.array([0.05, -0.05]), np.array([0.01, 0.2])
-    steps = {}
-    for kappa in (0.0, 0.5):
-        learner = PoincareLearner(replace(ONE_FIELD, policy_learning_rate=50.0,
-                                          policy_trust_region=kappa))
-        for _ in range(30):  # a value slope and a map slope for eq. 19 to climb
-            learner.value_model.update(np.array([0.01, 0.3]), [1.0])
-            learner.value_model.update(np.array([0.01, 0.1]), [0.0])
-        for du in (-0.05, 0.0, 0.05):
-            learner.poincare_maps[0].update(np.array([0.0, 0.1, du, -du]), [0.01, 0.2 + du])
-        steps[kappa] = learner.learn(
-            SectionTransition(x, 0, u, 0.1, 0.9, x_next, fell=False, sigma=0.02)
-        ).policy_step
-    free, bounded = np.array(steps[0.0]), np.array(steps[0.5])
+    config = replace(ONE_FIELD, policy_learning_rate=50.0)
+    free = _policy_step(config, sigma=0.02)
+    bounded = _policy_step(replace(config, policy_trust_region=0.5), sigma=0.02)
     assert np.abs(free).max() > 0.01, "the unbounded step is larger than the region"
     np.testing.assert_allclose(bounded, np.clip(free, -0.01, 0.01))
+
+
+def test_a_sigma_reference_scales_the_policy_rate_by_sigma_over_it() -> None:
+    """α·min(1, σ/σ_ref): a quarter of the step at σ = σ_ref/4, the full step at σ ≥ σ_ref."""
+    config = replace(ONE_FIELD, policy_learning_rate=50.0)
+    free = _policy_step(config, sigma=0.02)
+    assert np.abs(free).max() > 0.01
+    scaled = replace(config, policy_rate_sigma_ref=0.08)
+    np.testing.assert_allclose(_policy_step(scaled, sigma=0.02), free / 4, rtol=1e-12)
+    np.testing.assert_array_equal(_policy_step(scaled, sigma=0.08), free)
+    np.testing.assert_array_equal(_policy_step(scaled, sigma=0.5), free)
+
+
+def test_a_checkpoint_from_before_the_sigma_reference_resumes_with_constant_alpha() -> None:
+    """A format-2 checkpoint written before ``policy_rate_sigma_ref`` existed is read with it 0."""
+    state = PoincareLearner(replace(LearnerConfig(), policy_rate_sigma_ref=0.3)).to_dict()
+    del state["config"]["policy_rate_sigma_ref"]
+    assert PoincareLearner.from_dict(state).config.policy_rate_sigma_ref == 0.0

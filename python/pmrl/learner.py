@@ -27,6 +27,9 @@ CHECKPOINT_FORMAT = 2
 exploration scale) is still read, with the scale at its start; other versions are refused."""
 
 _READABLE_FORMATS = (1, 2)
+_ADDED_TO_FORMAT_2 = {"policy_rate_sigma_ref": 0.0}
+"""Config fields added after checkpoints of format 2 were first written, each with the value
+that reproduces how those checkpoints learned; a checkpoint that lacks one gets it."""
 
 _MODEL_NAMES = ("value", "policy", "map1", "map2")
 _OUTCOME_NAMES = ("outcome1", "outcome2")
@@ -248,10 +251,12 @@ class PoincareLearner:
            (δ < 0 with |z| > 1) shrinks σ, noise that pays widens it, within
            [sigma_scale_min, sigma_scale_max]. z is taken from the applied (clipped) action.
         5. Policy (eq. 19): a = clip(A(x)); x̂ = f_section(x, a); g = ∂V/∂x at x̂; J = ∂f/∂u at
-           (x, a); A ← update(x → clip(a + α·g·J)). With ``policy_trust_region`` κ > 0 each
-           component of the step α·g·J is first clipped to ±κ·σ·exp(ℓ), the option's exploration:
-           the model's slope is trusted only as far as the actions it was fitted on, and the
-           Gaussian policy moves by at most KL = κ²/2 per action and update.
+           (x, a); A ← update(x → clip(a + α·g·J)). With ``policy_rate_sigma_ref`` σ_ref > 0,
+           α is scaled by min(1, σ/σ_ref), σ = ``transition.sigma``. With
+           ``policy_trust_region`` κ > 0 each component of the step α·g·J is first clipped to
+           ±κ·σ·exp(ℓ), the option's exploration: the model's slope is trusted only as far as
+           the actions it was fitted on, and the Gaussian policy moves by at most KL = κ²/2 per
+           action and update.
 
         Why this order: δ must be eq. 15's error of the value function that produced it, so it
         is computed first; the policy step reads the map and V, so it comes last and uses both
@@ -293,7 +298,7 @@ class PoincareLearner:
             self._learn_exploration_scale(t, td_error, mean, scale)
 
         nominal = np.clip(mean, self._low, self._high)
-        policy_step = c.policy_learning_rate * self._ascent_direction(t.section, t.x, nominal)
+        policy_step = self._policy_rate(t.sigma) * self._ascent_direction(t.section, t.x, nominal)
         if c.policy_trust_region > 0:
             bound = c.policy_trust_region * t.sigma * scale
             policy_step = np.clip(policy_step, -bound, bound)
@@ -306,6 +311,14 @@ class PoincareLearner:
             policy_step=tuple(float(v) for v in policy_step),
             policy_target=tuple(float(v) for v in policy_target),
         )
+
+    def _policy_rate(self, sigma: float) -> float:
+        """α of eq. 19 for an option explored with the schedule's ``sigma``: constant (the
+        paper), or α·min(1, σ/σ_ref) with ``policy_rate_sigma_ref`` σ_ref > 0."""
+        c = self._config
+        if c.policy_rate_sigma_ref == 0:
+            return c.policy_learning_rate
+        return c.policy_learning_rate * min(1.0, sigma / c.policy_rate_sigma_ref)
 
     def _learn_exploration_scale(
         self,
@@ -388,6 +401,7 @@ class PoincareLearner:
                 f"learner checkpoint config is a {type(config).__name__}: expected a dict of "
                 "LearnerConfig fields"
             )
+        config = {**_ADDED_TO_FORMAT_2, **config}
         missing = [f.name for f in dataclasses.fields(LearnerConfig) if f.name not in config]
         if missing:
             raise ValueError(f"learner checkpoint config lacks {missing}: expected every field")

@@ -97,6 +97,13 @@ class LearnerConfig:
         "(a bound on the KL divergence between the Gaussian policies before and after the step, "
         "KL ≤ κ²/2 per action, as TRPO's trust region); 0 = unbounded (the paper)",
     )
+    policy_rate_sigma_ref: float = setting(
+        0.0,
+        "σ_ref [rad]: eq. 19's α is scaled by min(1, σ/σ_ref), σ the option's exploration from "
+        "the schedule, so the policy moves at full rate while it explores widely and slows as "
+        "σ falls to its floor (a Robbins-Monro decay tied to exploration); 0 = constant α "
+        "(the paper)",
+    )
     sigma_learning_rate: float = setting(
         0.0,
         "η: step of the learned log exploration scale ℓ by the policy gradient δ·(z² − 1) of "
@@ -196,6 +203,12 @@ class LearnerConfig:
             "policy_trust_region",
             self.policy_trust_region,
             "a finite number >= 0",
+        )
+        require(
+            math.isfinite(self.policy_rate_sigma_ref) and self.policy_rate_sigma_ref >= 0,
+            "policy_rate_sigma_ref",
+            self.policy_rate_sigma_ref,
+            "a finite number >= 0 [rad]",
         )
         require(
             math.isfinite(self.sigma_learning_rate) and self.sigma_learning_rate >= 0,
