@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from pmrl import LearnerConfig, PoincareLearner
+from pmrl._atomic import atomic_open
 from pmrl.report import learning_curve, moving_average, multi_seed_curves, value_function
-from pmrl.report._files import atomic_open
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 

@@ -16,8 +16,8 @@ from report_support import tiny_run
 
 import pmrl
 from pmrl.cli import main
+from pmrl.figures.fields_figure import fields_columns
 from pmrl.report.animation import animate, frame_times
-from pmrl.report.fields_figure import fields_columns
 from pmrl.report.multi_seed import DISTANCE_COLUMNS, RF_COLUMNS, multi_seed_figures
 from pmrl.report.pattern_figure import PATTERN_COLUMNS
 from pmrl.report.run_report import report

@@ -27,7 +27,7 @@ from pmrl import _checkpoint
 from pmrl._ray import import_ray, on_loopback
 from pmrl.cli import main
 from pmrl.config import Config, load_config
-from pmrl.report.sweep_figure import sweep_figure
+from pmrl.figures.sweep_figure import sweep_figure
 from pmrl.reproduce import reproduce
 from pmrl.sweep import (
     SEED_SUMMARY_NAME,

@@ -23,8 +23,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from pmrl._atomic import atomic_open, write_csv
 from pmrl.config import Config
-from pmrl.report._files import atomic_open, write_csv
 from pmrl.trainer import train
 
 SUMMARY_JSON = "summary.json"

@@ -20,7 +20,7 @@ Read top to bottom, the way a sweep goes:
    ``pmrl reproduce``, so each equals what ``pmrl reproduce`` writes for that configuration.
 5. The sweep's table, one row per run: ``sweep.csv`` and ``sweep.json`` (the varied settings,
    then the per-seed summary columns), and ``sweep_metrics.png`` with its CSV
-   (:func:`pmrl.report.sweep_figure`).
+   (:func:`pmrl.figures.sweep_figure`).
 
 On a cluster of several machines ``out_dir`` must be a shared file system mounted at the same
 path on every node, and pmrl installed on every node.
@@ -40,9 +40,9 @@ from pathlib import Path
 from typing import Any
 
 from pmrl import _checkpoint
+from pmrl._atomic import atomic_open, write_csv
 from pmrl._core import Walker
 from pmrl.config import Config
-from pmrl.report._files import atomic_open, write_csv
 from pmrl.reproduce import SeedSummary, _write_summary, train_seed
 
 if sys.version_info >= (3, 11):
@@ -315,7 +315,7 @@ def _write_table(out: Path, grid: Sequence[GridAxis], rows: Sequence[SweepRow]) 
     flat = [_flattened(row) for row in data]
     header = list(dict.fromkeys(key for row in flat for key in row))
     write_csv(out / TABLE_CSV, header, ([row.get(k, "") for k in header] for row in flat))
-    from pmrl.report.sweep_figure import sweep_figure  # matplotlib: imported only to draw
+    from pmrl.figures.sweep_figure import sweep_figure  # matplotlib: imported only to draw
 
     # One axis: its values on the x axis, named once below it; several: the points' names.
     single = len(grid) == 1

@@ -41,6 +41,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from pmrl._atomic import write_csv
 from pmrl._checkpoint import CheckpointWarning
 from pmrl._core import Walker as SimulatedWalker
 from pmrl._progress import Progress
@@ -49,7 +50,6 @@ from pmrl._run_files import RunFiles
 from pmrl.config import Config, TrialConfig, load_config
 from pmrl.learner import PoincareLearner, SectionTransition
 from pmrl.learning_metrics import LearningScores, learning_scores
-from pmrl.report._files import write_csv
 
 CONFIG_NAME = "config.toml"
 TRIALS_NAME = "trials.csv"
@@ -516,7 +516,7 @@ def _evaluation_header() -> list[str]:
 
 def _write_figures(run_dir: Path, learner: PoincareLearner) -> None:
     # Imported here: matplotlib costs ~0.5 s of import, paid only when figures are drawn.
-    from pmrl.report import learning_curve, value_function
+    from pmrl.figures import learning_curve, value_function
 
     title = f"Learning curve ({run_dir.name})"
     learning_curve(

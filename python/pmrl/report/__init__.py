@@ -3,8 +3,9 @@
 Files are written atomically (a temporary file in the same folder, then a rename). Figures are
 drawn with matplotlib's Agg renderer on ``Figure`` objects, never through pyplot, so no global
 state or display is involved. matplotlib is imported only when a figure is drawn: the names below
-load their module on first use, so ``import pmrl`` (and the trainer, which writes its CSVs through
-:mod:`pmrl.report._files`) stays free of it.
+load their module on first use, so ``import pmrl`` stays free of it. The figures drawn from numbers
+alone live in :mod:`pmrl.figures`, below the trainer (which draws its two figures with them), and
+are re-exported here; this package adds the figures that read whole runs.
 
 - :func:`learning_curve`, :func:`multi_seed_curves`: Fig. 5 / 11.
 - :func:`value_function`: Fig. 6 / 12, optionally with the section states of a walk.
@@ -20,11 +21,11 @@ import importlib
 from typing import Any
 
 _EXPORTS = {
-    "ReportFiles": "pmrl.report.curves",
-    "learning_curve": "pmrl.report.curves",
-    "moving_average": "pmrl.report.curves",
-    "multi_seed_curves": "pmrl.report.curves",
-    "value_function": "pmrl.report.value_map",
+    "ReportFiles": "pmrl.figures.curves",
+    "learning_curve": "pmrl.figures.curves",
+    "moving_average": "pmrl.figures.curves",
+    "multi_seed_curves": "pmrl.figures.curves",
+    "value_function": "pmrl.figures.value_map",
     "report": "pmrl.report.run_report",
     "multi_seed_figures": "pmrl.report.multi_seed",
     "evaluate": "pmrl.report.evaluation",

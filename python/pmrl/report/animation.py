@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from pmrl.report._files import atomic_open
+from pmrl._atomic import atomic_open
 from pmrl.report.stick import LinkLengths, draw_biped, draw_ground, stick_points
 from pmrl.run import Run, Walk, load_run
 

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from pmrl.report._files import atomic_open, write_csv
+from pmrl._atomic import atomic_open, write_csv
 from pmrl.run import Conditions, Policy, Run, Walk, load_run
 
 EVALUATE_COLUMNS = [

@@ -14,8 +14,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from pmrl.report._files import save_png, write_csv
-from pmrl.report.curves import ReportFiles, multi_seed_curves
+from pmrl._atomic import save_png, write_csv
+from pmrl.figures.curves import ReportFiles, multi_seed_curves
 from pmrl.run import load_run, trials_csv
 
 MODELS = ("value", "policy", "map1", "map2")

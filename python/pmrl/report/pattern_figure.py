@@ -14,9 +14,9 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
+from pmrl._atomic import save_png, write_csv
 from pmrl._core import NominalPattern, record_state_machine_gait
-from pmrl.report._files import save_png, write_csv
-from pmrl.report.curves import ReportFiles
+from pmrl.figures.curves import ReportFiles
 from pmrl.run import Walk
 
 PATTERN_COLUMNS = ["series", "joint", "phase_rad", "angle_rad"]

@@ -20,10 +20,10 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from pmrl.report.curves import ReportFiles, learning_curve
-from pmrl.report.fields_figure import receptive_fields
+from pmrl.figures.curves import ReportFiles, learning_curve
+from pmrl.figures.fields_figure import receptive_fields
+from pmrl.figures.value_map import value_function
 from pmrl.report.pattern_figure import pattern_figure, walker_pattern
-from pmrl.report.value_map import value_function
 from pmrl.report.walk_figures import phase_portrait, stick_figures
 from pmrl.run import Run, evaluations_csv, load_run, trials_csv
 

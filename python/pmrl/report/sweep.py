@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from pmrl.report._files import save_png, write_csv
+from pmrl._atomic import save_png, write_csv
 from pmrl.run import Conditions, Policy, Run, load_run
 
 FRICTIONS = (0.8, 0.6, 0.5, 0.4, 0.3, 0.25, 0.2, 0.15, 0.1)

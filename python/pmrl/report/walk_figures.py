@@ -11,8 +11,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
-from pmrl.report._files import save_png, write_csv
-from pmrl.report.curves import ReportFiles
+from pmrl._atomic import save_png, write_csv
+from pmrl.figures.curves import ReportFiles
 from pmrl.report.stick import (
     LEFT_COLOUR,
     RIGHT_COLOUR,

@@ -10,8 +10,8 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from pmrl.report._files import save_png, write_csv
-from pmrl.report.curves import ReportFiles
+from pmrl._atomic import save_png, write_csv
+from pmrl.figures.curves import ReportFiles
 
 SWEEP_METRICS = {
     "first_success_trial": "first successful trial",

@@ -10,9 +10,9 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
+from pmrl._atomic import save_png, write_csv
+from pmrl.figures.curves import ReportFiles
 from pmrl.learner import PoincareLearner
-from pmrl.report._files import save_png, write_csv
-from pmrl.report.curves import ReportFiles
 
 _MAP_NAMES = ("f1: φ = π/2 → 3π/2", "f2: φ = 3π/2 → π/2")
 

@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from pmrl.report._files import save_png, write_csv
+from pmrl._atomic import save_png, write_csv
 
 MOVING_AVERAGE_TRIALS = 20
 """Width of the moving average in trials, as in the paper's Fig. 5 and 11."""

@@ -11,11 +11,11 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
+from pmrl._atomic import save_png, write_csv
 from pmrl._core import RFWR
+from pmrl.figures.curves import ReportFiles
 from pmrl.learner import PoincareLearner
 from pmrl.learner_config import LearnerConfig
-from pmrl.report._files import save_png, write_csv
-from pmrl.report.curves import ReportFiles
 
 _DEFAULT = LearnerConfig()
 

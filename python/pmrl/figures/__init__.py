@@ -1,0 +1,33 @@
+"""Figures drawn from numbers (learning curves, value functions, receptive fields, sweeps), each
+a PNG with the CSV of its numbers beside it.
+
+This package sits below the trainer, which draws a run's learning curve and value function with
+it; :mod:`pmrl.report` builds the figures that read whole runs on top of it. Figures are drawn
+with matplotlib's Agg renderer on ``Figure`` objects, never through pyplot; matplotlib is imported
+only when a figure is drawn, as the names below load their module on first use.
+
+- :func:`learning_curve`, :func:`multi_seed_curves`: Fig. 5 / 11; :func:`moving_average`.
+- :func:`value_function`: Fig. 6 / 12, optionally with the section states of a walk.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_EXPORTS = {
+    "ReportFiles": "pmrl.figures.curves",
+    "learning_curve": "pmrl.figures.curves",
+    "moving_average": "pmrl.figures.curves",
+    "multi_seed_curves": "pmrl.figures.curves",
+    "value_function": "pmrl.figures.value_map",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'pmrl.figures' has no attribute {name!r}")
+    return getattr(importlib.import_module(module), name)
