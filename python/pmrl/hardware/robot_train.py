@@ -1,9 +1,12 @@
 """Learning on a robot: :func:`pmrl.train` with a :class:`HardwareWalker` over the wire protocol.
 
-:func:`robot_train` connects a :class:`NetworkRobot`, builds the :class:`pmrl.TrialEngine` of
-the configuration's walker table (the simulated walker's keys; the engine builds the same
-controller, reward and limits as ``pmrl.Walker``) and trains on it. Each trial's
-raw traffic goes to ``<run>/trial-logs/`` (:class:`TrialLog`). Before each trial the robot is
+:func:`robot_train` connects a :class:`NetworkRobot` behind a :class:`SafeRobot`, builds the
+:class:`pmrl.TrialEngine` of the configuration's walker table (the simulated walker's keys; the
+engine builds the same controller, reward and limits as ``pmrl.Walker``) with the robot's
+geometry and fall height from its :class:`RobotDescription`, and trains on it. Each trial's
+raw traffic goes to ``<run>/trial-logs/`` (:class:`TrialLog`), its loop timing (latency,
+deadline misses) to one row of ``<run>/loop_stats.csv``; with ``progress`` the whole run's
+timing is printed at the end. Before each trial the robot is
 brought to its initial posture: with ``auto_reset`` by its RESET command (the simulated robot),
 otherwise by the operator, who is prompted.
 
@@ -35,7 +38,11 @@ from numpy.typing import ArrayLike
 from pmrl import _checkpoint
 from pmrl._core import SectionResult, TrialEngine
 from pmrl.config import Config
-from pmrl.hardware.robot import NetworkRobot, RobotError
+from pmrl.hardware.description import RobotDescription, engine_table
+from pmrl.hardware.loop_record import LoopRecord
+from pmrl.hardware.network_robot import NetworkRobot
+from pmrl.hardware.robot import Robot, RobotError
+from pmrl.hardware.safe_robot import SafeRobot
 from pmrl.hardware.safety import SafetyTrip, SensorWatchdog
 from pmrl.hardware.trial_log import TrialLog
 from pmrl.hardware.walker import HardwareWalker
@@ -43,6 +50,9 @@ from pmrl.trainer import TrainResult, train
 
 TRIAL_LOG_DIR = "trial-logs"
 """Sub-directory of the run directory holding the raw trial logs."""
+
+LOOP_STATS_NAME = "loop_stats.csv"
+"""File of the run directory with one row of host-loop timing per trial on the robot."""
 
 PROMPT = "reset the robot, then press Enter "
 
@@ -61,11 +71,14 @@ class RobotWalker:
     """The trainer's walker on a robot: a :class:`HardwareWalker` whose ``config`` is the resolved
     walker table (every key of ``pmrl.Walker``), so that the run directory says what was run and
     a resume rebuilds the same controller. Its :class:`TrialLog` in ``log_dir`` is opened at the
-    first reset, once :func:`pmrl.train` has made the run directory."""
+    first reset, once :func:`pmrl.train` has made the run directory; every trial's loop timing
+    goes to ``loop_record``."""
 
-    def __init__(self, hardware: HardwareWalker, table: dict[str, Any], log_dir: Path) -> None:
+    def __init__(self, hardware: HardwareWalker, table: dict[str, Any], log_dir: Path,
+                 loop_record: LoopRecord) -> None:
         self.hardware = hardware
         self.log_dir = log_dir
+        self.loop_record = loop_record
         self._table = dict(table)
 
     @property
@@ -77,11 +90,30 @@ class RobotWalker:
         """Prepares the robot and runs the pattern to the first section (see HardwareWalker)."""
         if self.hardware.trial_log is None:
             self.hardware.trial_log = TrialLog(self.log_dir)
-        return self.hardware.reset(seed)
+        return self._recorded(lambda: self.hardware.reset(seed))
 
     def run_option(self, u: ArrayLike) -> SectionResult:
         """Applies ``u`` at the current section and runs to the next one (see HardwareWalker)."""
-        return self.hardware.run_option(np.atleast_1d(np.asarray(u, dtype=np.float64)).tolist())
+        values = np.atleast_1d(np.asarray(u, dtype=np.float64)).tolist()
+        return self._recorded(lambda: self.hardware.run_option(values))
+
+    def _recorded(self, run: Callable[[], SectionResult]) -> SectionResult:
+        """``run()``; at the end of a trial (or its abort) its loop timing is recorded."""
+        try:
+            result = run()
+        except BaseException:
+            # Not for an action refused at a section (the trial goes on) or a trial that never
+            # began (no tick).
+            if not self.hardware.engine.at_section and self.hardware.loop.latencies_s:
+                self._record("aborted")
+            raise
+        if result.done:
+            self._record("fell" if result.fell else "limit")
+        return result
+
+    def _record(self, outcome: str) -> None:
+        loop = self.hardware.loop
+        self.loop_record.add(loop.stats(), loop.latencies_s, outcome)
 
 
 def resolve_walker_table(table: dict[str, Any]) -> dict[str, Any]:
@@ -103,6 +135,7 @@ def robot_train(
     stale_after_s: float | None = None,
     progress: bool = False,
     key: bytes | None = None,
+    description: RobotDescription | None = None,
 ) -> TrainResult:
     """Trains ``config`` (or resumes the run directory ``resume``) on the robot at ``url``.
 
@@ -112,8 +145,11 @@ def robot_train(
     ``retries`` times (waiting ``retry_wait_s`` before each); the last error is then raised,
     and the run can be resumed later with ``resume``. ``stale_after_s`` overrides the sensor
     watchdog's stale limit (a lock-step simulated robot needs a lenient one). ``key`` is the
-    key shared with the robot (:func:`pmrl.hardware.session.load_key`), None for none. A
-    prompt that meets the end of standard input raises :class:`OperatorAbsent`.
+    key shared with the robot (:func:`pmrl.hardware.session.load_key`), None for none.
+    ``description`` is the robot's (:meth:`RobotDescription.load` of its file); None: the
+    simulated robot of the configuration's walker table (``pmrl sim-robot --start PRESET``).
+    The trial engine takes its geometry and fall height from it. A prompt that meets the end of
+    standard input raises :class:`OperatorAbsent`.
     """
     if retries < 0:
         raise ValueError(f"retries = {retries!r}: expected >= 0")
@@ -121,14 +157,16 @@ def robot_train(
         raise TypeError("config = None: give a pmrl.Config, or resume a run directory")
     if resume is not None:
         saved = Config.from_dict(_checkpoint.load(Path(resume))["config"])
-        if config is not None and _resolved(config) != saved:
+        if config is not None and _resolved(config, description) != saved:
             raise ValueError(f"config differs from the one saved in {resume}: resume takes none")
         config = saved
     assert config is not None
-    engine = TrialEngine(config=config.walker)
+    if description is None:
+        description = RobotDescription.of_walker(config.walker)
+    engine = TrialEngine(config=engine_table(config.walker, description))
     table = dict(engine.config)
 
-    def prepare(robot: NetworkRobot) -> None:
+    def prepare(robot: Robot) -> None:
         if auto_reset:
             if not robot.reset_posture():
                 raise RobotError("the robot refused RESET: prepare each trial by hand")
@@ -145,19 +183,26 @@ def robot_train(
 
     failures = 0
     run_dir = None if resume is None else Path(resume)
+    loop_record = LoopRecord()
     while True:
         watchdog = SensorWatchdog() if stale_after_s is None else SensorWatchdog(
             stale_after_s=stale_after_s)
-        robot = NetworkRobot(url, watchdog=watchdog, key=key)
+        robot = SafeRobot(NetworkRobot(url, key=key, description=description),
+                          watchdog=watchdog)
         try:
             robot.connect()
             if run_dir is None:
                 run_dir = Path(out_dir) / (run_name or _default_name(config))
-                walker = _walker(robot, engine, table, prepare, run_dir)
-                return train(config, out_dir=out_dir, run_name=run_dir.name,
-                             progress=progress, walker=walker)
-            walker = _walker(robot, engine, table, prepare, run_dir)
-            return train(resume=run_dir, progress=progress, walker=walker)
+                walker = _walker(robot, engine, table, prepare, run_dir, loop_record)
+                result = train(config, out_dir=out_dir, run_name=run_dir.name,
+                               progress=progress, walker=walker)
+            else:
+                walker = _walker(robot, engine, table, prepare, run_dir, loop_record)
+                result = train(resume=run_dir, progress=progress, walker=walker)
+            if progress:
+                print(f"host loop over the run's trials on the robot ({loop_record.path}):\n"
+                      + loop_record.total().summary(), flush=True)
+            return result
         except LINK_ERRORS as error:
             if run_dir is None or not _checkpoint_exists(run_dir) or failures >= retries:
                 raise
@@ -170,15 +215,20 @@ def robot_train(
 
 
 def _walker(
-    robot: NetworkRobot, engine: TrialEngine, table: dict[str, Any],
-    prepare: Callable[[NetworkRobot], None], run_dir: Path,
+    robot: Robot, engine: TrialEngine, table: dict[str, Any],
+    prepare: Callable[[Robot], None], run_dir: Path, loop_record: LoopRecord,
 ) -> RobotWalker:
     hardware = HardwareWalker(robot, engine, prepare_trial=prepare)
-    return RobotWalker(hardware, table, run_dir / TRIAL_LOG_DIR)
+    loop_record.open(run_dir / LOOP_STATS_NAME)
+    return RobotWalker(hardware, table, run_dir / TRIAL_LOG_DIR, loop_record)
 
 
-def _resolved(config: Config) -> Config:
-    return dataclasses.replace(config, walker=resolve_walker_table(config.walker))
+def _resolved(config: Config, description: RobotDescription | None) -> Config:
+    """``config`` with the walker table the run's engine is built from."""
+    if description is None:
+        description = RobotDescription.of_walker(config.walker)
+    table = engine_table(config.walker, description)
+    return dataclasses.replace(config, walker=resolve_walker_table(table))
 
 
 def _checkpoint_exists(run_dir: Path) -> bool:

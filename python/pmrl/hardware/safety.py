@@ -1,18 +1,18 @@
-"""Host-side safety: torque and joint-angle limits, the sensor watchdog and fall detection.
+"""Host-side safety rules: torque and joint-angle limits, the sensor watchdog, the trip.
 
-These run inside the driver (:class:`pmrl.hardware.NetworkRobot`) and the host loop, never in
-user code, so they cannot be forgotten:
+:class:`~pmrl.hardware.safe_robot.SafeRobot` applies them to any
+:class:`~pmrl.hardware.robot.Robot`, so that they cannot be forgotten:
 
-- torques are clipped to :attr:`RobotLimits.torque_limit_n_m` (and reported); a non-finite torque
-  disarms;
+- torques are clipped to :attr:`RobotLimits.torque_limit_n_m` (and reported); a non-finite
+  torque disarms;
 - a joint angle outside its :class:`RobotLimits` range disarms;
 - :class:`SensorWatchdog`: a stale link (no fresh frame for ``stale_after_s``), a gap in the
-  robot's sensor timestamps longer than ``max_gap_s`` (missing frames) or a run of out-of-order
-  frames disarms;
-- :class:`FallDetector`: the hip below 0.38 m ends the trial with safe (zero) torques.
+  robot's sensor timestamps longer than ``max_gap_s`` (missing frames) or a robot clock going
+  back disarms.
 
 A violation raises :class:`SafetyTrip` after the robot was sent zero torques and DISARM; the
-reason is logged on the ``pmrl.hardware`` logger.
+reason is logged on the ``pmrl.hardware`` logger. A fall is no safety rule: the trial engine
+(:class:`pmrl.TrialEngine`) tests for it and ends the trial.
 """
 
 from __future__ import annotations
@@ -21,16 +21,13 @@ import dataclasses
 import logging
 import math
 
-from pmrl.hardware.protocol import SensorFrame, seq_after
+from pmrl.hardware.protocol import SensorFrame
 
 LOG = logging.getLogger("pmrl.hardware")
 """Where every trip, clip and watchdog event is logged."""
 
 JOINT_NAMES = ("hip_L", "knee_L", "hip_R", "knee_R")
 """Joint order of every array of joint values."""
-
-FALL_HEIGHT_M = 0.38
-"""Body (hip) height below which the robot has fallen (paper §II-D)."""
 
 SAFE_TORQUES = (0.0, 0.0, 0.0, 0.0)
 """What the host commands when it stops: no torque (the robot's motors go limp)."""
@@ -55,18 +52,16 @@ def _four(name: str, values: tuple[float, ...]) -> _Floats4:
 
 @dataclasses.dataclass(frozen=True)
 class RobotLimits:
-    """Limits the driver enforces, per joint in ``[hip_L, knee_L, hip_R, knee_R]`` order.
+    """Limits :class:`~pmrl.hardware.safe_robot.SafeRobot` enforces, per joint in
+    ``[hip_L, knee_L, hip_R, knee_R]`` order: part of a robot's
+    :class:`~pmrl.hardware.description.RobotDescription` (the simulated robot's are its plant's
+    joint stops and its firmware's torque clip)."""
 
-    The defaults fit the simulated robot under the paper's PD gains: its walking torques stay
-    below 3 N·m and its joint angles within about ±1 rad (hip) and [−0.1, 1.6] rad (knee), so
-    the limits leave a margin and still stop a runaway or a broken encoder. Set your robot's.
-    """
-
-    torque_limit_n_m: _Floats4 = (8.0, 8.0, 8.0, 8.0)
+    torque_limit_n_m: _Floats4
     """Largest torque magnitude per joint, N·m; larger commands are clipped to it."""
-    joint_angle_low_rad: _Floats4 = (-1.6, -0.4, -1.6, -0.4)
+    joint_angle_low_rad: _Floats4
     """Lowest allowed joint angle, rad (hip extension, knee hyperextension negative)."""
-    joint_angle_high_rad: _Floats4 = (1.6, 2.4, 1.6, 2.4)
+    joint_angle_high_rad: _Floats4
     """Highest allowed joint angle, rad (flexion positive)."""
 
     def __post_init__(self) -> None:
@@ -104,53 +99,32 @@ class RobotLimits:
 
 @dataclasses.dataclass
 class SensorWatchdog:
-    """Judges each received SENSOR frame: fresh, or out of order, or a sign of a broken link.
+    """Judges the stream of sensor frames a robot delivers.
 
     ``stale_after_s``: longest wait for a fresh frame (host clock). ``max_gap_s``: largest jump
-    of the robot's timestamp between two accepted frames (missing frames; at 1 kHz, 20 ms is 19
-    lost in a row). ``max_out_of_order``: out-of-order or duplicate frames in a row tolerated
-    (one is a reordered datagram; many mean the robot restarted its counter).
+    of the robot's timestamp between two frames delivered (frames the host never saw: lost on
+    the link, or skipped while the host was late; at 1 kHz, 20 ms is 19 in a row).
     """
 
     stale_after_s: float = 0.02
     max_gap_s: float = 0.02
-    max_out_of_order: int = 5
-    last_seq: int | None = dataclasses.field(default=None, init=False)
     last_timestamp_us: int = dataclasses.field(default=-1, init=False)
-    out_of_order: int = dataclasses.field(default=0, init=False)
-    """Frames discarded as out of order or duplicated, in total."""
     missing_frames_s: float = dataclasses.field(default=0.0, init=False)
-    """Robot time covered by timestamp gaps above one tick, s, in total."""
-    _out_of_order_run: int = dataclasses.field(default=0, init=False)
+    """Robot time covered by timestamp gaps above one tick and a half, s, in total."""
 
     def __post_init__(self) -> None:
         for name in ("stale_after_s", "max_gap_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} = {value!r}: expected a duration > 0 s")
-        if self.max_out_of_order < 0:
-            raise ValueError(f"max_out_of_order = {self.max_out_of_order!r}: expected >= 0")
 
     def restart(self) -> None:
         """Forgets the stream (after ARM or a reconnect); counters are kept."""
-        self.last_seq = None
         self.last_timestamp_us = -1
-        self._out_of_order_run = 0
 
-    def accept(self, frame: SensorFrame, period_s: float) -> bool:
-        """True if ``frame`` is fresh (after every accepted one in serial-number order), False
-        if it must be discarded; raises :class:`SafetyTrip` for too long a gap or too many out
-        of order."""
-        if self.last_seq is not None and not seq_after(frame.seq, self.last_seq):
-            self.out_of_order += 1
-            self._out_of_order_run += 1
-            if self._out_of_order_run > self.max_out_of_order:
-                raise SafetyTrip(
-                    f"watchdog: {self._out_of_order_run} out-of-order sensor frames in a row "
-                    f"(seq {frame.seq} after {self.last_seq}): did the robot restart?"
-                )
-            return False
-        self._out_of_order_run = 0
+    def accept(self, frame: SensorFrame, period_s: float) -> None:
+        """Takes the next frame delivered; raises :class:`SafetyTrip` for too long a gap since
+        the previous one or a robot clock that went back."""
         if self.last_timestamp_us >= 0:
             gap_s = (frame.timestamp_us - self.last_timestamp_us) * 1e-6
             if gap_s > period_s * 1.5:
@@ -162,17 +136,4 @@ class SensorWatchdog:
                 )
             if gap_s < 0:
                 raise SafetyTrip(f"watchdog: robot clock went back {-gap_s * 1e3:.3f} ms")
-        self.last_seq = frame.seq
         self.last_timestamp_us = frame.timestamp_us
-        return True
-
-
-@dataclasses.dataclass(frozen=True)
-class FallDetector:
-    """A fall: the hip below ``min_hip_height_m`` (boom height encoder), m."""
-
-    min_hip_height_m: float = FALL_HEIGHT_M
-
-    def fallen(self, frame: SensorFrame) -> bool:
-        """Whether the robot in ``frame`` has fallen."""
-        return frame.hip_position[1] < self.min_hip_height_m

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from pmrl._core import BipedSim, Walker
+from pmrl.hardware.description import SIMULATED_TORQUE_LIMIT_N_M, RobotDescription
 from pmrl.hardware.faults import FaultConfig, FaultyLink
 from pmrl.hardware.protocol import (
     NO_COMMAND,
@@ -49,8 +50,9 @@ from pmrl.hardware.transport import Transport
 WATCHDOG_S = 0.02
 """Robot-side watchdog timeout, s: the issue's 20 ms (20 missed commands at 1 kHz)."""
 
-ROBOT_TORQUE_LIMIT_N_M = 8.0
-"""The firmware's own torque clip, N·m: a second line behind the host's limits."""
+ROBOT_TORQUE_LIMIT_N_M = SIMULATED_TORQUE_LIMIT_N_M
+"""The firmware's own torque clip, N·m: a second line behind the host's limits (and the limit
+of the simulated robot's description)."""
 
 CRASH_EXIT_CODE = 3
 """Exit status of an injected process death."""
@@ -85,6 +87,12 @@ class SimRobotConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} = {value!r}: expected a finite value > 0")
+
+    @property
+    def description(self) -> RobotDescription:
+        """The robot this simulates, from its plant: what a host driving it should be given
+        (``NetworkRobot(url, description=...)``)."""
+        return RobotDescription.simulated(self.plant_params, torque_limit_n_m=self.torque_limit_n_m)
 
 
 def walker_start(

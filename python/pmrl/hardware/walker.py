@@ -1,14 +1,18 @@
 """The hardware walker: the trainer's walker seam (``reset`` / ``run_option(u)`` →
-:class:`pmrl.SectionResult`) over a :class:`~pmrl.hardware.robot.NetworkRobot`.
+:class:`pmrl.SectionResult`) over any :class:`~pmrl.hardware.robot.Robot`.
 
-Each robot tick is read → :class:`pmrl.TrialEngine` → send: the robot's frame goes into the
-engine, the torques it returns go back to the robot. The engine is the simulated walker's own
+Each robot tick is read → :class:`pmrl.TrialEngine` → send, on the host's one 1 kHz loop
+(:class:`~pmrl.hardware.host_loop.HostLoop`, which measures its timing; the robot behind a
+:class:`~pmrl.hardware.safe_robot.SafeRobot`): the robot's frame goes into the engine, the
+torques it returns go back to the robot. The engine is the simulated walker's own
 (``biped_sim::walker::TrialEngine``, which the Rapier plant of ``pmrl.Walker`` steps): it pays
 the reward and discounts it, tests for a fall and the limits, runs the state machine's first
 steps and its handover, tracks touchdowns and sections, computes the learner's state (d, ḋ)
 and maps ``u`` onto the via-points. Against the lock-step simulated robot both walkers give the
-same results by construction. This module only moves frames, measures the time between them and
-stops the robot when a trial ends or fails.
+same results by construction. The engine's geometry and fall height must be the robot's own
+(:attr:`Robot.description`; :func:`~pmrl.hardware.description.engine_table` builds such a
+walker table). This module only hands frames to the engine and stops the robot when a trial
+ends or fails.
 
 Real time can skip robot ticks (a lost frame): each frame tells the engine how many 1 ms ticks
 passed since the last one (from the robot's timestamps; each repeats the step's reward, so the
@@ -21,8 +25,10 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from pmrl._core import SectionResult, TrialEngine
+from pmrl.hardware.description import geometry_mismatch
+from pmrl.hardware.host_loop import HostLoop, LoopStats, TickRecord
 from pmrl.hardware.protocol import SensorFrame
-from pmrl.hardware.robot import NetworkRobot
+from pmrl.hardware.robot import Robot
 from pmrl.hardware.safety import LOG
 from pmrl.hardware.trial_log import TrialLog
 
@@ -32,30 +38,37 @@ US_PER_S = 1e6
 class HardwareWalker:
     """``reset()`` → the first section, ``run_option(u)`` → the next one, on a robot.
 
-    ``engine`` is the :class:`pmrl.TrialEngine` of the walker configuration to run (the same
-    keys as ``pmrl.Walker``). ``prepare_trial`` is called before each trial to bring the robot
-    to its initial posture (default: the robot's RESET, as ``--auto-reset``; an operator prompt
-    on a real robot).
+    ``robot`` is driven through a :class:`~pmrl.hardware.safe_robot.SafeRobot` (itself if it
+    is one). ``engine`` is the :class:`pmrl.TrialEngine` of the walker configuration to run
+    (the same keys as ``pmrl.Walker``), with the robot's geometry and fall height (ValueError
+    if they differ). ``prepare_trial`` is called before each trial to bring the robot to its
+    initial posture (default: the robot's RESET, as ``--auto-reset``; an operator prompt on a
+    real robot). :attr:`loop` measures each trial's timing (``loop.stats()``).
     """
 
     def __init__(
         self,
-        robot: NetworkRobot,
+        robot: Robot,
         engine: TrialEngine,
         *,
-        prepare_trial: Callable[[NetworkRobot], None] | None = None,
-        on_tick: Callable[[SensorFrame, tuple[float, ...]], None] | None = None,
+        prepare_trial: Callable[[Robot], None] | None = None,
+        on_tick: Callable[[TickRecord], None] | None = None,
         trial_log: TrialLog | None = None,
     ) -> None:
-        self.robot = robot
+        mismatch = geometry_mismatch(engine.config, robot.description)
+        if mismatch:
+            raise ValueError("engine geometry differs from the robot's description: "
+                             + "; ".join(mismatch) + " (build it with engine_table)")
+        self.loop = HostLoop(robot, self._step, period_s=engine.timestep)
+        """The 1 kHz loop the trials run on; its statistics cover the current trial."""
+        self.robot = self.loop.robot
         self.engine = engine
         self.prepare_trial = prepare_trial if prepare_trial is not None else _auto_reset
         self.on_tick = on_tick
-        """Sees every frame and the torques sent in answer."""
+        """Sees every tick's record (the frame, the torques sent in answer, the latency)."""
         self.trial_log = trial_log
         """Where each trial's raw frames go (``.log`` complete, ``.aborted`` cut short)."""
-        self._tick_us = engine.timestep * US_PER_S
-        self._previous_us = 0
+        self._beginning = False
 
     @property
     def done(self) -> bool:
@@ -82,13 +95,12 @@ class HardwareWalker:
                 self.trial_log.abort("a new trial started before this one ended")
             self.trial_log.recover()
             self.trial_log.begin()
-            self.robot.recorder = self.trial_log.record
+            self.robot.attach_recorder(self.trial_log.record)
         try:
+            self.loop.restart()
             self.prepare_trial(self.robot)
             self.robot.arm()
-            frame = self.robot.read()
-            self._previous_us = frame.timestamp_us
-            self._send(frame, self.engine.begin(*_reading(frame)).tolist())
+            self._beginning = True
             return self._run()
         except BaseException as error:
             self._stop(error)
@@ -108,38 +120,39 @@ class HardwareWalker:
             self._stop(error)
             raise
 
+    def stats(self) -> LoopStats:
+        """The loop's timing since the current (or last) trial's reset."""
+        return self.loop.stats()
+
     def _run(self) -> SectionResult:
         """Read → engine → send until the engine has a result; stops the robot at the end of a
         trial."""
-        while True:
-            frame = self.robot.read()
-            elapsed_us = frame.timestamp_us - self._previous_us
-            torques = self.engine.tick(
-                *_reading(frame), frame.applied_torques,
-                ticks=max(1, round(elapsed_us / self._tick_us)), dt=elapsed_us / US_PER_S,
-            )
-            self._previous_us = frame.timestamp_us
-            if torques is not None:
-                self._send(frame, torques.tolist())
-            result = self.engine.result
-            if result is None:
-                continue
-            if result.done:
-                if result.fell:
-                    LOG.warning("fall: hip at %.3f m", frame.hip_position[1])
-                self.robot.send_safe("trial over: " + ("fall" if result.fell else "limit reached"))
-                if self.trial_log is not None and self.trial_log.active:
-                    self.trial_log.end()
-            return result
+        self.loop.run(until=lambda _: self.engine.result is not None, on_tick=self.on_tick,
+                      stop_when_done=False)
+        result = self.engine.result
+        if result is None:
+            raise RuntimeError("the host loop ended before the engine had a result")
+        if result.done:
+            if result.fell:
+                LOG.warning("fall: hip at %.3f m", result.hip_position[1])
+            self.robot.stop("trial over: " + ("fall" if result.fell else "limit reached"))
+            if self.trial_log is not None and self.trial_log.active:
+                self.trial_log.end()
+        return result
 
-    def _send(self, frame: SensorFrame, torques: Sequence[float]) -> None:
-        sent = self.robot.send(torques)
-        if self.on_tick is not None:
-            self.on_tick(frame, sent)
+    def _step(self, frame: SensorFrame, ticks: int, dt_s: float) -> list[float] | None:
+        """The engine's answer to ``frame``: the trial's first torques, or the next ones."""
+        if self._beginning:
+            self._beginning = False
+            torques = self.engine.begin(*_reading(frame))
+        else:
+            torques = self.engine.tick(*_reading(frame), frame.applied_torques, ticks=ticks,
+                                       dt=dt_s)
+        return None if torques is None else torques.tolist()
 
     def _stop(self, error: BaseException) -> None:
         """Any exception on the trial's path: zero torques and DISARM, the log aborted."""
-        self.robot.send_safe(f"trial aborted by {type(error).__name__}: {error}")
+        self.robot.stop(f"trial aborted by {type(error).__name__}: {error}")
         if self.trial_log is not None and self.trial_log.active:
             self.trial_log.abort(f"{type(error).__name__}: {error}")
 
@@ -152,6 +165,6 @@ def _reading(frame: SensorFrame) -> tuple[
             frame.foot_contact, frame.hip_position, frame.hip_velocity)
 
 
-def _auto_reset(robot: NetworkRobot) -> None:
+def _auto_reset(robot: Robot) -> None:
     if not robot.reset_posture():
         raise RuntimeError("the robot cannot reset itself: prepare each trial by hand")

@@ -1,0 +1,308 @@
+"""A :class:`~pmrl.hardware.robot.Robot` over the wire protocol (``docs/protocol.md``): UDP or a
+serial line, sessions, keys, ACKs and retries. It moves frames and keeps them in order; the
+safety rules are :class:`~pmrl.hardware.safe_robot.SafeRobot`'s, which wraps it."""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Sequence
+
+from pmrl.hardware.description import RobotDescription
+from pmrl.hardware.protocol import (
+    NO_COMMAND,
+    NO_SESSION,
+    Ack,
+    AckResult,
+    ControlCommand,
+    FrameDecoder,
+    Message,
+    MessageType,
+    SensorFrame,
+    TorqueCommand,
+    TorqueFlags,
+    encode,
+    seq_after,
+)
+from pmrl.hardware.robot import Recorder, Robot, RobotError, Torques
+from pmrl.hardware.safety import LOG, SAFE_TORQUES
+from pmrl.hardware.session import HostSession, random_seq
+from pmrl.hardware.transport import Transport, open_transport
+
+READ_TIMEOUT_S = 0.02
+"""How long :meth:`NetworkRobot.read` waits for a fresh frame unless told otherwise, s."""
+
+
+class NetworkRobot(Robot):
+    """A robot behind the wire protocol at ``url`` (``udp://HOST:PORT`` or ``serial://...``), or
+    over an already open :class:`~pmrl.hardware.transport.Transport` (used for one connection:
+    :meth:`disconnect` closes it).
+
+    ``description`` is the robot's geometry and limits (None: the simulated robot's, what
+    ``pmrl sim-robot`` serves without ``--start``); ``command_timeout_s`` and ``retries`` bound
+    the wait for each ACK (UDP may lose frames).
+    ``key`` is the key shared with the robot (see :func:`pmrl.hardware.session.load_key`), or
+    None for frames without a tag.
+
+    :meth:`connect` opens a session (:mod:`pmrl.hardware.session`): from then on the driver acts
+    only on frames of that session, new in it, and — SENSOR frames — sampled after the robot
+    applied the driver's last acknowledged command (RESET, ARM, ...); every other frame is
+    dropped and counted in :attr:`decoder`'s ``rejected``. Of the SENSOR frames left, one
+    older than the newest received (reordered, duplicated) is dropped and counted in
+    :attr:`frames_out_of_order`.
+    """
+
+    def __init__(
+        self,
+        url: str | Transport,
+        *,
+        description: RobotDescription | None = None,
+        command_timeout_s: float = 0.05,
+        retries: int = 10,
+        key: bytes | None = None,
+    ) -> None:
+        if not (math.isfinite(command_timeout_s) and command_timeout_s > 0):
+            raise ValueError(f"command_timeout_s = {command_timeout_s!r}: expected > 0 s")
+        if retries < 1:
+            raise ValueError(f"retries = {retries!r}: expected >= 1")
+        self.url = url if isinstance(url, str) else f"<{type(url).__name__}>"
+        self._given_transport = None if isinstance(url, str) else url
+        self._description = (description if description is not None
+                             else RobotDescription.simulated())
+        self.command_timeout_s = command_timeout_s
+        self.retries = retries
+        self.decoder = FrameDecoder(key)
+        """Counts every frame rejected on receipt or dropped by the session layer."""
+        self._transport: Transport | None = None
+        self._armed = False
+        self._session = HostSession(self.decoder)
+        self._seq = random_seq()
+        self._awaited_seq: int | None = None
+        self._clock_origin_ns = time.monotonic_ns()
+        self._latest: SensorFrame | None = None
+        self._newest_seq: int | None = None
+        self._returned_seq: int | None = None
+        self._out_of_order = 0
+        self._acks: dict[int, Ack] = {}
+        self._recorder: Recorder | None = None
+        self.last_command: TorqueCommand | None = None
+        """The last TORQUE frame sent (its seq is echoed in ``SensorFrame.command_seq``)."""
+
+    @property
+    def description(self) -> RobotDescription:
+        return self._description
+
+    @property
+    def last_command_seq(self) -> int | None:
+        return None if self.last_command is None else self.last_command.seq
+
+    @property
+    def frames_rejected(self) -> int:
+        return self.decoder.rejected_total
+
+    @property
+    def frames_out_of_order(self) -> int:
+        return self._out_of_order
+
+    def attach_recorder(self, recorder: Recorder | None) -> bool:
+        """Every frame received (b"R") and sent (b"H"), before decoding, goes to ``recorder``."""
+        self._recorder = recorder
+        return True
+
+    @property
+    def is_connected(self) -> bool:
+        return self._transport is not None
+
+    @property
+    def armed(self) -> bool:
+        return self._armed
+
+    def connect(self) -> None:
+        if self._transport is not None:
+            return
+        given, self._given_transport = self._given_transport, None
+        self._transport = open_transport(self.url) if given is None else given
+        self._session = HostSession(self.decoder)
+        try:
+            # Open (session 0), then confirm in the session: the robot streams after the second.
+            self._command(MessageType.HELLO)
+            self._command(MessageType.HELLO)
+        except RobotError as error:
+            self._transport.close()
+            self._transport = None
+            raise ConnectionError(f"robot at {self.url} does not answer: {error}") from None
+
+    def disconnect(self) -> None:
+        if self._transport is None:
+            return
+        try:
+            if self._armed:
+                self._stop("disconnect")
+            self._transmit(self._transport, self._control_frame(MessageType.BYE)[1])
+        finally:
+            self._transport.close()
+            self._transport = None
+
+    def read(self, timeout_s: float | None = None) -> SensorFrame:
+        transport = self._require_transport()
+        wait_s = READ_TIMEOUT_S if timeout_s is None else timeout_s
+        deadline = time.monotonic() + wait_s
+        while True:
+            self._drain(transport, 0.0)
+            frame = self._latest
+            if frame is not None and (
+                self._returned_seq is None or seq_after(frame.seq, self._returned_seq)
+            ):
+                self._returned_seq = frame.seq
+                return frame
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                raise TimeoutError(f"no fresh sensor frame for {wait_s * 1e3:.1f} ms")
+            self._drain(transport, remaining, once=True)
+
+    def send(self, torques: Sequence[float]) -> Torques:
+        transport = self._require_transport()
+        values = tuple(float(t) for t in torques)
+        if len(values) != 4 or not all(map(math.isfinite, values)):
+            raise ValueError(f"torques = {torques!r}: expected 4 finite values in joint order")
+        # Informational on the wire: a torque at its limit is one SafeRobot clipped.
+        at_limit = any(abs(t) == limit for t, limit in
+                       zip(values, self._description.limits.torque_limit_n_m, strict=True))
+        self._send_torque(transport, values, TorqueFlags.CLIPPED if at_limit else TorqueFlags.NONE)
+        return values  # type: ignore[return-value]
+
+    def arm(self) -> None:
+        ack = self._command(MessageType.ARM)
+        if ack.result is not AckResult.OK:
+            raise RobotError(f"robot refused ARM ({ack.result.name}, status {ack.status!r})")
+        self._armed = True
+
+    def disarm(self) -> bool:
+        self._armed = False
+        return self._try_command(MessageType.DISARM)
+
+    def estop(self) -> bool:
+        self._armed = False
+        transport = self._transport
+        if transport is not None:
+            # Two unacknowledged copies first: an e-stop must not wait for a lost frame's retry.
+            for _ in range(2):
+                self._transmit(transport, self._control_frame(MessageType.ESTOP)[1])
+        return self._try_command(MessageType.ESTOP)
+
+    def reset_posture(self) -> bool:
+        self._armed = False
+        return self._command(MessageType.RESET).result is AckResult.OK
+
+    def stop(self, reason: str) -> None:
+        if self._transport is None:
+            return
+        try:
+            self._stop(reason)
+        except (OSError, RobotError) as error:
+            LOG.error("could not stop the robot cleanly (%s): %s", reason, error)
+
+    def _stop(self, reason: str) -> None:
+        transport = self._require_transport()
+        # A warning while armed; stopping a robot already disarmed is routine (a trial's end).
+        LOG.log(logging.WARNING if self._armed else logging.INFO, "stopping the robot: %s", reason)
+        self._send_torque(transport, SAFE_TORQUES, TorqueFlags.NONE)
+        if self._armed:
+            self.disarm()
+        else:
+            # Already disarmed (acknowledged, or the link is gone): one more DISARM, unawaited.
+            self._transmit(transport, self._control_frame(MessageType.DISARM)[1])
+
+    def _send_torque(
+        self, transport: Transport, torques: tuple[float, ...], flags: TorqueFlags
+    ) -> None:
+        command = TorqueCommand(self._next_seq(), self._now_us(), torques, flags,  # type: ignore[arg-type]
+                                session=self._session.id or NO_SESSION)
+        self.last_command = command
+        self._transmit(transport, encode(command, self.decoder.key))
+
+    def _transmit(self, transport: Transport, frame: bytes) -> None:
+        if self._recorder is not None:
+            self._recorder(b"H", frame)
+        transport.send(frame)
+
+    def _drain(self, transport: Transport, timeout_s: float, once: bool = False) -> None:
+        while True:
+            data = transport.recv(timeout_s)
+            if data is None:
+                return
+            if self._recorder is not None:
+                self._recorder(b"R", data)
+            message = self.decoder.decode(data, time.monotonic())
+            if message is not None and self._session.admit(message, self._awaited_seq):
+                self._receive(message)
+            if once:
+                return
+            timeout_s = 0.0
+
+    def _receive(self, message: Message) -> None:
+        """Takes in a frame the session admitted."""
+        if isinstance(message, Ack):
+            self._acks[message.acked_seq] = message
+        if not isinstance(message, SensorFrame):
+            return
+        if self._newest_seq is not None and not seq_after(message.seq, self._newest_seq):
+            self._out_of_order += 1
+            return
+        self._newest_seq = message.seq
+        self._latest = message
+
+    def _control_frame(self, kind: MessageType) -> tuple[int, bytes]:
+        seq = self._next_seq()
+        command = ControlCommand(kind, seq, self._now_us(), self._session.id or NO_SESSION)
+        return seq, encode(command, self.decoder.key)
+
+    def _command(self, kind: MessageType) -> Ack:
+        transport = self._require_transport()
+        try:
+            for _ in range(self.retries):
+                seq, frame = self._control_frame(kind)
+                self._awaited_seq = seq
+                self._transmit(transport, frame)
+                deadline = time.monotonic() + self.command_timeout_s
+                while (remaining := deadline - time.monotonic()) > 0:
+                    self._drain(transport, remaining, once=True)
+                    ack = self._acks.pop(seq, None)
+                    if ack is not None:
+                        self._acks.clear()
+                        self._new_epoch(seq)
+                        return ack
+        finally:
+            self._awaited_seq = None
+        raise RobotError(f"no ACK for {kind.name} after {self.retries} tries")
+
+    def _new_epoch(self, seq: int) -> None:
+        """The robot acknowledged the command ``seq``: frames sampled before it are stale."""
+        self._session.epoch = seq
+        if self._latest is not None and not self._session.fresh(self._latest):
+            self._latest = None
+        self._newest_seq = None
+
+    def _try_command(self, kind: MessageType) -> bool:
+        if self._transport is None:
+            return False
+        try:
+            return self._command(kind).result is AckResult.OK
+        except (RobotError, OSError) as error:
+            LOG.error("%s not acknowledged: %s", kind.name, error)
+            return False
+
+    def _require_transport(self) -> Transport:
+        if self._transport is None:
+            raise RobotError(f"robot at {self.url} is not connected: call connect() first")
+        return self._transport
+
+    def _next_seq(self) -> int:
+        self._seq = (self._seq + 1) & 0xFFFF_FFFF
+        if self._seq == NO_COMMAND:
+            self._seq = 0
+        return self._seq
+
+    def _now_us(self) -> int:
+        return (time.monotonic_ns() - self._clock_origin_ns) // 1000
