@@ -6,10 +6,9 @@ simulated walker itself (the Rust loop); bad actions and calls out of order rais
 from __future__ import annotations
 
 import pytest
-from tests_support import LOCKSTEP, lockstep_robot, sim_robot
+from tests_support import LOCKSTEP, driver, lockstep_robot, sim_robot
 
 import pmrl
-from pmrl.hardware import NetworkRobot, SensorWatchdog
 from pmrl.hardware.robot_train import resolve_walker_table
 from pmrl.hardware.walker import HardwareWalker
 from pmrl.trainer import run_trial
@@ -161,12 +160,11 @@ def test_a_learned_policy_walks_over_a_lossy_jittery_real_time_link(tmp_path):
         faults = ("--loss", "0.05", "--jitter-ms", "2", "--fault-seed", str(fault_seed),
                   "--watchdog-ms", "200")
         with sim_robot("--start", "robot", *faults) as (url, _):
-            watchdog = SensorWatchdog(stale_after_s=0.2, max_gap_s=0.2)
-            with NetworkRobot(url, watchdog=watchdog) as robot:
+            with driver(url, stale_after_s=0.2, max_gap_s=0.2) as robot:
                 walker = HardwareWalker(robot, pmrl.TrialEngine(table))
                 outcomes.append(run_trial(walker, learned.learner, seed=0))
         # The faults happened: frames came out of order, and robot ticks went unseen.
-        assert watchdog.out_of_order > 0 and watchdog.missing_frames_s > 0
+        assert robot.frames_out_of_order > 0 and robot.watchdog.missing_frames_s > 0
         if outcomes[-1].success:
             break
     assert outcomes[-1].success and outcomes[-1].steps == 30, outcomes

@@ -18,14 +18,14 @@ import pytest
 from inprocess_link import InProcessLink
 
 import pmrl
-from pmrl.hardware import HardwareWalker, NetworkRobot, SensorWatchdog
+from pmrl.hardware import HardwareWalker, NetworkRobot, SafeRobot, SensorWatchdog
 from pmrl.hardware.protocol import RobotStatus
 from pmrl.hardware.robot_train import resolve_walker_table
 from pmrl.hardware.sim_robot import SimRobotConfig, walker_start
 
 
-def lockstep_driver(link: InProcessLink) -> NetworkRobot:
-    return NetworkRobot(link, watchdog=SensorWatchdog(stale_after_s=2.0))
+def lockstep_driver(link: InProcessLink) -> SafeRobot:
+    return SafeRobot(NetworkRobot(link), watchdog=SensorWatchdog(stale_after_s=2.0))
 
 
 def test_the_first_frame_after_reset_and_arm_is_of_the_reset_robot():

@@ -284,10 +284,10 @@ def test_knee_soft_stop_holds_hyperextension_at_the_drivers_limit(joint):
 
 def test_hip_soft_stop_and_knee_fold_stop_match_the_driver_limits():
     """Constant torques towards each other limit: hip flexion stops near 1.6 rad, knee flexion
-    near 2.4 rad, hip extension near −1.6 rad (hardware RobotLimits)."""
-    from pmrl.hardware.safety import RobotLimits
+    near 2.4 rad, hip extension near −1.6 rad (the simulated robot's description's limits)."""
+    from pmrl.hardware import RobotDescription
 
-    limits = RobotLimits()
+    limits = RobotDescription.simulated().limits
     low, high = limits.joint_angle_low_rad, limits.joint_angle_high_rad
     sim = pmrl.BipedSim(hanging=True)
     for _ in range(3000):
@@ -296,9 +296,6 @@ def test_hip_soft_stop_and_knee_fold_stop_match_the_driver_limits():
     assert high[0] - 0.01 < q[2] < high[0] + 0.05
     assert high[1] - 0.01 < q[3] < high[1] + 0.05
     assert low[2] - 0.05 < q[4] < low[2] + 0.01
-    params = sim.params
-    assert [params["hip_min_rad"], params["knee_min_rad"]] * 2 == list(low)
-    assert [params["hip_max_rad"], params["knee_max_rad"]] * 2 == list(high)
 
 
 def test_issue_15_huge_torques_end_in_a_clear_error_not_in_1e239():

@@ -1,5 +1,6 @@
 """Safety, over real sockets: both watchdogs, a killed host, a killed or cut-off robot, torque
-clipping, joint limits, fall detection and the zero-torque `finally` of the host loop."""
+clipping, joint limits, a fall's stop and the zero-torque `finally` of the host loop; the safe
+robot wrapper's rules on a robot class of the test's own."""
 
 from __future__ import annotations
 
@@ -13,13 +14,31 @@ import time
 from pathlib import Path
 
 import pytest
-from tests_support import LOCKSTEP, RawSession, lockstep_robot, sample_sensor_frame, sim_robot
+from tests_support import (
+    LOCKSTEP,
+    RawSession,
+    driver,
+    lockstep_robot,
+    sample_sensor_frame,
+    sim_robot,
+)
 
 import pmrl
-from pmrl.hardware import HostLoop, NetworkRobot, RobotLimits, SafetyTrip, SensorWatchdog
+from pmrl.hardware import (
+    ControllerStep,
+    HardwareWalker,
+    HostLoop,
+    PlantRobot,
+    RobotDescription,
+    SafeRobot,
+    SafetyTrip,
+    SensorWatchdog,
+)
 from pmrl.hardware.protocol import MessageType, RobotStatus, SensorFrame, seq_after
 from pmrl.hardware.transport import open_transport
 
+LIMITS = RobotDescription.simulated().limits
+"""The simulated robot's limits (its plant's joint stops, its firmware's 8 N·m)."""
 WATCHDOG_S = 0.020
 ONE = (1.0, 1.0, 1.0, 1.0)
 ZERO = (0.0, 0.0, 0.0, 0.0)
@@ -70,12 +89,13 @@ def test_robot_watchdog_zeroes_torques_when_commands_stop():
 
 HOST_SCRIPT = """
 import sys, pmrl
-from pmrl.hardware import HostLoop, NetworkRobot, SensorWatchdog
-robot = NetworkRobot(sys.argv[1], watchdog=SensorWatchdog(stale_after_s=0.5, max_gap_s=0.5))
+from pmrl.hardware import ControllerStep, HostLoop, NetworkRobot, SafeRobot, SensorWatchdog
+robot = SafeRobot(NetworkRobot(sys.argv[1]),
+                  watchdog=SensorWatchdog(stale_after_s=0.5, max_gap_s=0.5))
 robot.connect()
 robot.arm()
 print("running", flush=True)
-HostLoop(robot, pmrl.WalkingController(), fall_detector=None).run(60_000, max_wall_s=30)
+HostLoop(robot, ControllerStep(pmrl.WalkingController())).run(60_000, max_wall_s=30)
 """
 
 
@@ -120,14 +140,14 @@ def test_killing_the_host_trips_the_robot_watchdog(tmp_path: Path):
 
 
 def test_a_robot_dying_mid_trial_disarms_the_host_within_its_stale_limit():
-    watchdog = SensorWatchdog(stale_after_s=0.1, max_gap_s=0.1)
     # The robot's own watchdog is set longer than the host's stale limit, so that only the host
     # side is under test (on a loaded machine a 20 ms stall would trip the robot first).
     with sim_robot("--hanging", "--die-after-s", "0.4", "--watchdog-ms", "500") as (url, process):
-        robot = NetworkRobot(url, watchdog=watchdog)
+        robot = driver(url, stale_after_s=0.1, max_gap_s=0.1)
+        watchdog = robot.watchdog
         robot.connect()
         robot.arm()
-        loop = HostLoop(robot, pmrl.WalkingController(), fall_detector=None)
+        loop = HostLoop(robot, ControllerStep(pmrl.WalkingController()))
         records = []
         with pytest.raises(SafetyTrip, match="no fresh sensor frame") as trip:
             loop.run(10_000, max_wall_s=20, on_tick=records.append)
@@ -144,19 +164,19 @@ def test_a_robot_dying_mid_trial_disarms_the_host_within_its_stale_limit():
 def test_a_dropped_link_disarms_the_host():
     # Only the link is under test: on a loaded machine the real-time PD on the light shins can
     # swing a knee past the default joint limit before the link drops, and that trip would win.
-    wide = RobotLimits(joint_angle_low_rad=(-10.0,) * 4, joint_angle_high_rad=(10.0,) * 4)
-    watchdog = SensorWatchdog(stale_after_s=0.1, max_gap_s=0.1)
+    wide = dataclasses.replace(LIMITS, joint_angle_low_rad=(-10.0,) * 4,
+                               joint_angle_high_rad=(10.0,) * 4)
     with sim_robot("--hanging", "--drop-link-after-s", "0.3", "--watchdog-ms", "500") as (url, _):
-        with NetworkRobot(url, limits=wide, watchdog=watchdog) as robot:
+        with driver(url, stale_after_s=0.1, max_gap_s=0.1, limits=wide) as robot:
             robot.arm()
-            loop = HostLoop(robot, pmrl.WalkingController(), fall_detector=None)
+            loop = HostLoop(robot, ControllerStep(pmrl.WalkingController()))
             with pytest.raises(SafetyTrip, match="no fresh sensor frame"):
                 loop.run(10_000, max_wall_s=20)
             assert not robot.armed
 
 
 def test_torque_above_the_limit_is_clipped_and_reported(caplog):
-    limits = RobotLimits(torque_limit_n_m=(8.0, 8.0, 3.0, 3.0))
+    limits = dataclasses.replace(LIMITS, torque_limit_n_m=(8.0, 8.0, 3.0, 3.0))
     with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url, limits=limits) as robot:
         robot.arm()
         robot.read()
@@ -171,9 +191,9 @@ def test_torque_above_the_limit_is_clipped_and_reported(caplog):
 
 def test_joint_limit_violation_disarms(caplog):
     q, _ = pmrl.BipedSim().state()
-    high = [1.6, 2.4, 1.6, 2.4]
+    high = list(LIMITS.joint_angle_high_rad)
     high[1] = float(q[3]) + 0.02
-    limits = RobotLimits(joint_angle_high_rad=tuple(high))
+    limits = dataclasses.replace(LIMITS, joint_angle_high_rad=tuple(high))
     with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url, limits=limits) as robot:
         robot.arm()
         robot.read()
@@ -189,12 +209,17 @@ def test_joint_limit_violation_disarms(caplog):
 
 
 def test_a_fall_stops_the_trial_with_zero_torques_and_disarms():
+    records = []
     with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
-        robot.arm()
-        records = HostLoop(robot, pmrl.WalkingController()).run(5000, max_wall_s=60)
-        assert records[-1].fell and records[-1].frame.hip_height_m < 0.38
+        walker = HardwareWalker(robot, pmrl.TrialEngine({"action": "knee"}),
+                                on_tick=records.append)
+        result = walker.reset()
+        while not result.done:
+            result = walker.run_option([0.0])
+        # The engine's fall test (hip below fall_height_m): no torques for the fall's frame.
+        assert result.fell and records[-1].torques is None
+        assert records[-1].frame.hip_height_m < 0.38
         assert all(r.frame.hip_height_m >= 0.38 for r in records[:-1])
-        assert records[-1].torques == ZERO
         after = robot.read()
         assert after.applied_torques == ZERO and not after.status & RobotStatus.ARMED
 
@@ -207,7 +232,7 @@ def test_an_exception_on_the_host_path_ends_with_zero_torques(caplog):
     with sim_robot(*LOCKSTEP) as (url, _), lockstep_robot(url) as robot:
         robot.arm()
         with pytest.raises(RuntimeError, match="learner crashed"):
-            HostLoop(robot, pmrl.WalkingController()).run(5000, on_tick=failing)
+            HostLoop(robot, ControllerStep(pmrl.WalkingController())).run(5000, on_tick=failing)
         after = robot.read()
         assert after.applied_torques == ZERO and not after.status & RobotStatus.ARMED
         assert "learner crashed" in caplog.text
@@ -226,31 +251,70 @@ def frames(*pairs):
     return [dataclasses.replace(sample_sensor_frame(), seq=s, timestamp_us=t) for s, t in pairs]
 
 
-def test_watchdog_discards_reordered_and_duplicated_frames():
-    watchdog = SensorWatchdog()
-    stream = frames((1, 0), (3, 2000), (2, 1000), (3, 2000), (4, 3000))
-    assert [watchdog.accept(f, 0.001) for f in stream] == [True, True, False, False, True]
-    assert watchdog.out_of_order == 2
-    assert watchdog.missing_frames_s == pytest.approx(0.001)
-
-
-def test_watchdog_trips_on_a_restarted_counter_and_on_missing_frames():
-    watchdog = SensorWatchdog(max_out_of_order=3)
-    for frame in frames((100, 100_000), (1, 0), (2, 1000), (3, 2000)):
+def test_watchdog_counts_unseen_robot_time_and_trips_on_missing_frames_and_a_clock_going_back():
+    watchdog = SensorWatchdog(max_gap_s=0.02)
+    for frame in frames((1, 0), (2, 1000), (4, 3000), (5, 23_000)):
         watchdog.accept(frame, 0.001)
-    with pytest.raises(SafetyTrip, match="4 out-of-order"):
-        watchdog.accept(frames((4, 3000))[0], 0.001)
-    gap = SensorWatchdog(max_gap_s=0.02)
-    gap.accept(frames((1, 0))[0], 0.001)
-    assert gap.accept(frames((2, 20_000))[0], 0.001)
+    assert watchdog.missing_frames_s == pytest.approx(0.001 + 0.019)
     with pytest.raises(SafetyTrip, match="frames missing"):
-        gap.accept(frames((3, 40_001))[0], 0.001)
+        watchdog.accept(frames((6, 43_001))[0], 0.001)
+    back = SensorWatchdog()
+    back.accept(frames((1, 5000))[0], 0.001)
+    with pytest.raises(SafetyTrip, match="clock went back"):
+        back.accept(frames((2, 4000))[0], 0.001)
 
 
 def test_limits_reject_bad_settings():
     with pytest.raises(ValueError, match="torque_limit_n_m"):
-        RobotLimits(torque_limit_n_m=(1.0, 0.0, 1.0, 1.0))
+        dataclasses.replace(LIMITS, torque_limit_n_m=(1.0, 0.0, 1.0, 1.0))
     with pytest.raises(ValueError, match="low < high"):
-        RobotLimits(joint_angle_low_rad=(2.0, 0.0, 0.0, 0.0))
+        dataclasses.replace(LIMITS, joint_angle_low_rad=(2.0, 0.0, 0.0, 0.0))
     with pytest.raises(ValueError, match="4 finite"):
-        RobotLimits(torque_limit_n_m=(1.0, math.inf, 1.0, 1.0))
+        dataclasses.replace(LIMITS, torque_limit_n_m=(1.0, math.inf, 1.0, 1.0))
+
+
+class Unresponsive(PlantRobot):
+    """A user's robot whose link goes quiet after ``frames`` frames (a pulled CAN cable)."""
+
+    def __init__(self, frames: int) -> None:
+        super().__init__()
+        self.frames = frames
+
+    def read(self, timeout_s=None):
+        if self.frames == 0:
+            raise TimeoutError("no frame")
+        self.frames -= 1
+        return super().read(timeout_s)
+
+
+def test_the_safe_robot_guards_any_robot_class():
+    """The same rules on a robot class that is not the network driver: clip, non-finite
+    torque, joint limit, stale link; each trip stops the robot (zero torques, disarmed)."""
+    tight = dataclasses.replace(LIMITS, torque_limit_n_m=(1.0, 1.0, 1.0, 1.0))
+    with SafeRobot(PlantRobot(), tight) as robot:
+        robot.arm()
+        robot.read()
+        assert robot.send([2.0, -0.5, -3.0, 0.0]) == (1.0, -0.5, -1.0, 0.0)
+        assert robot.read().applied_torques == (1.0, -0.5, -1.0, 0.0)
+        assert robot.clipped_commands == 1
+        with pytest.raises(SafetyTrip, match="non-finite"):
+            robot.send([math.nan, 0.0, 0.0, 0.0])
+        assert not robot.armed and robot.read().applied_torques == ZERO
+        with pytest.raises(SafetyTrip, match="arm"):
+            robot.send(ZERO)
+        robot.arm()
+        with pytest.raises(SafetyTrip, match="joint limit: knee_L"):
+            for _ in range(3000):
+                robot.read()
+                robot.send([0.0, 1.0, 0.0, 0.0])
+        assert not robot.armed and robot.trip_reason.startswith("joint limit")
+    with SafeRobot(Unresponsive(frames=3)) as robot:
+        robot.arm()
+        for _ in range(3):
+            robot.read()
+            robot.send(ZERO)
+        with pytest.raises(SafetyTrip, match="no fresh sensor frame"):
+            robot.read()
+        assert not robot.armed and robot.tripped_at_s is not None
+    with pytest.raises(TypeError, match="already a SafeRobot"):
+        SafeRobot(SafeRobot(PlantRobot()))

@@ -17,7 +17,7 @@ import pytest
 from inprocess_link import InProcessLink
 from tests_support import LOCKSTEP, RawSession, lockstep_robot, sim_robot
 
-from pmrl.hardware import NetworkRobot, SafetyTrip, SensorWatchdog
+from pmrl.hardware import NetworkRobot, SafetyTrip
 from pmrl.hardware.protocol import (
     Ack,
     AckResult,
@@ -50,7 +50,7 @@ HOST_TORQUES = (0.1, -0.1, 0.2, -0.2)
 CLIP = (8.0, -8.0, 8.0, -8.0)
 
 
-def step(robot: NetworkRobot, torques=HOST_TORQUES) -> SensorFrame:
+def step(robot, torques=HOST_TORQUES) -> SensorFrame:
     robot.send(torques)
     return robot.read()
 
@@ -87,8 +87,8 @@ def test_a_strangers_hello_gets_no_ack_and_no_sensor_data():
 def test_a_replayed_arm_does_not_rearm_the_robot():
     link = InProcessLink(SimRobotConfig(lockstep=True), delay_sensor_frames=False)
     sent: list[bytes] = []
-    robot = NetworkRobot(link, watchdog=SensorWatchdog(stale_after_s=2.0))
-    robot.recorder = lambda direction, data: sent.append(data) if direction == b"H" else None
+    robot = NetworkRobot(link)
+    robot.attach_recorder(lambda direction, data: sent.append(data) if direction == b"H" else None)
     with robot:
         robot.arm()
         arm_frame = sent[-1]
@@ -173,8 +173,8 @@ def test_a_keyed_session_runs_and_a_wrong_mac_is_rejected(tmp_path):
             robot.arm()
             robot.read()
             assert step(robot).applied_torques == HOST_TORQUES
-            forged = dataclasses.replace(robot.last_command, seq=robot.last_command.seq + 1,
-                                         torques=CLIP)
+            last = robot.robot.last_command
+            forged = dataclasses.replace(last, seq=last.seq + 1, torques=CLIP)
             with open_transport(url) as stranger:
                 stranger.send(encode(forged, b"not the key, but 16+ bytes long"))
                 stranger.send(encode(forged))
@@ -187,7 +187,7 @@ def test_a_keyed_session_runs_and_a_wrong_mac_is_rejected(tmp_path):
 
 def test_a_wrong_mac_from_the_peers_own_link_is_rejected_and_counted():
     link = InProcessLink(SimRobotConfig(lockstep=True, key=KEY), delay_sensor_frames=False)
-    with NetworkRobot(link, watchdog=SensorWatchdog(stale_after_s=2.0), key=KEY) as robot:
+    with NetworkRobot(link, key=KEY) as robot:
         robot.arm()
         robot.read()
         step(robot)
@@ -229,7 +229,7 @@ def test_bye_ends_the_session_at_once():
 
 def test_host_counts_frames_outside_its_session():
     link = InProcessLink(SimRobotConfig(lockstep=True), delay_sensor_frames=False)
-    with NetworkRobot(link, watchdog=SensorWatchdog(stale_after_s=2.0)) as robot:
+    with NetworkRobot(link) as robot:
         robot.arm()
         frame = robot.read()
         link.arrived.append(encode(dataclasses.replace(frame, seq=frame.seq + 1, session=99)))

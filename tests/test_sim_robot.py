@@ -10,10 +10,10 @@ import time
 
 import numpy as np
 import pytest
-from tests_support import LOCKSTEP, RawSession, lockstep_robot, sim_robot
+from tests_support import LOCKSTEP, RawSession, driver, lockstep_robot, sim_robot
 
 import pmrl
-from pmrl.hardware import NetworkRobot, RobotError, RobotLimits, SensorWatchdog
+from pmrl.hardware import NetworkRobot, RobotDescription, RobotError
 from pmrl.hardware.protocol import (
     AckResult,
     ControlCommand,
@@ -30,7 +30,10 @@ from pmrl.hardware.transport import open_transport
 
 
 def test_features_are_readable_while_disconnected():
-    robot = NetworkRobot("udp://127.0.0.1:9", limits=RobotLimits(torque_limit_n_m=(1, 2, 3, 4)))
+    simulated = RobotDescription.simulated()
+    limits = dataclasses.replace(simulated.limits, torque_limit_n_m=(1, 2, 3, 4))
+    description = dataclasses.replace(simulated, limits=limits)
+    robot = NetworkRobot("udp://127.0.0.1:9", description=description)
     assert not robot.is_connected
     features = robot.features
     assert [j.name for j in features.joints] == ["hip_L", "knee_L", "hip_R", "knee_R"]
@@ -95,7 +98,7 @@ def test_estop_latches_until_reset():
 
 
 def test_the_robot_clips_to_its_own_limit_too():
-    wide = RobotLimits(torque_limit_n_m=(50.0,) * 4)
+    wide = dataclasses.replace(RobotDescription.simulated().limits, torque_limit_n_m=(50.0,) * 4)
     with sim_robot(*LOCKSTEP, "--torque-limit", "2.5") as (url, _):
         with lockstep_robot(url, limits=wide) as robot:
             robot.arm()
@@ -140,15 +143,14 @@ def test_the_robot_ignores_bad_frames_and_answers_good_ones():
 def test_corruption_loss_and_duplicates_are_counted_and_survived():
     faults = ("--corrupt", "0.2", "--duplicate", "0.2", "--loss", "0.02", "--fault-seed", "4")
     # Real time on a shared 2-core machine: generous stale limits, as this checks counting.
-    relaxed = SensorWatchdog(stale_after_s=0.3, max_gap_s=0.3)
     with sim_robot("--watchdog-ms", "300", "--hanging", *faults) as (url, _):
-        with NetworkRobot(url, watchdog=relaxed) as robot:
+        with driver(url, stale_after_s=0.3, max_gap_s=0.3) as robot:
             robot.arm()
             frames = []
             for _ in range(400):
                 frames.append(robot.read())
                 robot.send([0.0, 0.1, 0.0, 0.1])
-            rejected = dict(robot.decoder.rejected)
+            rejected = dict(robot.robot.decoder.rejected)
     assert all(seq_after(b.seq, a.seq) for a, b in zip(frames, frames[1:], strict=False))
     assert rejected.get(RejectReason.CRC_MISMATCH, 0) > 20
     assert rejected.get(RejectReason.REPLAYED, 0) > 0, "duplicates are dropped as replays"
@@ -208,7 +210,7 @@ def test_an_older_torque_frame_cannot_bring_back_old_torques():
 
 def test_stray_datagrams_do_not_take_the_sensor_stream():
     with sim_robot("--hanging", "--watchdog-ms", "500") as (url, _):
-        with NetworkRobot(url) as robot, open_transport(url) as stray:
+        with driver(url, stale_after_s=0.5, max_gap_s=0.5) as robot, open_transport(url) as stray:
             robot.arm()
             stray.send(b"not a frame")
             for _ in range(100):

@@ -10,10 +10,10 @@ import time
 from pathlib import Path
 
 import pytest
-from tests_support import LOCKSTEP, lockstep_robot, sim_robot
+from tests_support import LOCKSTEP, driver, lockstep_robot, sim_robot
 
 import pmrl
-from pmrl.hardware import NetworkRobot, SafetyTrip, SensorWatchdog
+from pmrl.hardware import SafetyTrip
 from pmrl.hardware.protocol import MessageType, SensorFrame, TorqueCommand, decode
 from pmrl.hardware.trial_log import LOG_MAGIC, TrialLog, read_log
 from pmrl.hardware.walker import HardwareWalker
@@ -53,10 +53,9 @@ def test_a_complete_trial_logs_every_frame_both_ways(tmp_path: Path):
 
 def test_a_robot_dying_mid_trial_aborts_its_log_and_the_next_trial_resumes(tmp_path: Path):
     log = TrialLog(tmp_path)
-    watchdog = SensorWatchdog(stale_after_s=0.1, max_gap_s=0.1)
     settings = {"action": "knee", "time_limit_s": 100.0}
     with sim_robot(*LOCKSTEP, "--hanging", "--die-after-s", "0.5") as (url, process):
-        robot = NetworkRobot(url, watchdog=watchdog)
+        robot = driver(url, stale_after_s=0.1, max_gap_s=0.1)
         robot.connect()
         walker = HardwareWalker(robot, pmrl.TrialEngine(settings), trial_log=log)
         with pytest.raises(SafetyTrip):
@@ -77,10 +76,10 @@ def test_a_robot_dying_mid_trial_aborts_its_log_and_the_next_trial_resumes(tmp_p
 
 HOST = """
 import sys, pmrl
-from pmrl.hardware import NetworkRobot, SensorWatchdog
+from pmrl.hardware import NetworkRobot, SafeRobot, SensorWatchdog
 from pmrl.hardware.trial_log import TrialLog
 from pmrl.hardware.walker import HardwareWalker
-robot = NetworkRobot(sys.argv[1], watchdog=SensorWatchdog(stale_after_s=2.0))
+robot = SafeRobot(NetworkRobot(sys.argv[1]), watchdog=SensorWatchdog(stale_after_s=2.0))
 robot.connect()
 walker = HardwareWalker(robot, pmrl.TrialEngine({"time_limit_s": 3600.0}),
                         trial_log=TrialLog(sys.argv[2]))

@@ -8,7 +8,7 @@ import sys
 import time
 from collections.abc import Iterator
 
-from pmrl.hardware import NetworkRobot, SensorWatchdog
+from pmrl.hardware import NetworkRobot, RobotLimits, SafeRobot, SensorWatchdog
 from pmrl.hardware.protocol import (
     NO_SESSION,
     Ack,
@@ -29,11 +29,20 @@ LOCKSTEP = ("--lockstep", "--watchdog-ms", "2000")
 """Lock-step with a robot watchdog far above any pause of a loaded test machine."""
 
 
-def lockstep_robot(url: str, **options) -> NetworkRobot:
-    """A driver for a lock-step robot. Lock-step time stands still between frames, so nothing
-    is urgent: the stale limit is 2 s, not 20 ms, so that a pause of the test process (garbage
-    collection, a busy shared machine) is not taken for a dead link."""
-    return NetworkRobot(url, watchdog=SensorWatchdog(stale_after_s=2.0), **options)
+def lockstep_robot(url, *, limits: RobotLimits | None = None, **options) -> SafeRobot:
+    """A driver for a lock-step robot at ``url`` (or over a transport): a NetworkRobot with
+    ``options`` in a SafeRobot under ``limits``. Lock-step time stands still between frames, so
+    nothing is urgent: the stale limit is 2 s, not 20 ms, so that a pause of the test process
+    (garbage collection, a busy shared machine) is not taken for a dead link."""
+    return driver(url, stale_after_s=2.0, limits=limits, **options)
+
+
+def driver(url, *, stale_after_s: float = 0.02, max_gap_s: float = 0.02,
+           limits: RobotLimits | None = None, **options) -> SafeRobot:
+    """A NetworkRobot at ``url`` (or over a transport) with ``options``, in a SafeRobot whose
+    watchdog has the given limits (s)."""
+    watchdog = SensorWatchdog(stale_after_s=stale_after_s, max_gap_s=max_gap_s)
+    return SafeRobot(NetworkRobot(url, **options), limits, watchdog=watchdog)
 
 
 def sample_sensor_frame(seq: int = 1) -> SensorFrame:
