@@ -4,6 +4,8 @@ Kinematics as the plant's (``crates/biped_sim/src/plant/kinematics.rs``): a link
 angle a from straight down points along (sin a, −cos a); the thigh's angle is the hip angle, the
 shin's is hip − knee (knee flexion swings the foot backward); the right shin carries the boom's
 asymmetry (``plant.boom_right_shin_extra_length_m``). The trunk is held upright by the boom.
+The learner's state (d, ḋ) is not computed here: :func:`stance_state` asks the plant's own
+kinematics (:meth:`pmrl.BipedSim.stance_state`, in Rust), the code the walker uses.
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from pmrl._core import BipedSim
 
 LEFT_COLOUR = "C0"
 """Colour of the left leg in every figure and animation."""
@@ -37,6 +41,9 @@ class LinkLengths:
     shin_right_m: float
     foot_radius_m: float
     trunk_m: float
+    plant_params: Mapping[str, float] = dataclasses.field(default_factory=dict, compare=False)
+    """The walker's ``plant.*`` settings (without the prefix): the plant :func:`stance_state`
+    builds."""
 
     @staticmethod
     def from_walker_config(config: Mapping[str, Any]) -> LinkLengths:
@@ -48,6 +55,8 @@ class LinkLengths:
             shin_right_m=shin + float(config["plant.boom_right_shin_extra_length_m"]),
             foot_radius_m=float(config["plant.foot_radius_m"]),
             trunk_m=float(config["plant.trunk_length_m"]),
+            plant_params={k.removeprefix("plant."): float(v) for k, v in config.items()
+                          if k.startswith("plant.")},
         )
 
 
@@ -97,23 +106,16 @@ def stick_points(q: NDArray[np.float64], lengths: LinkLengths) -> StickPoints:
 def stance_state(
     q: NDArray[np.float64], qd: NDArray[np.float64], stance: NDArray[np.int64], lengths: LinkLengths
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """(d, ḋ) per tick [m, m/s]: hip x minus the stance foot's contact-point x and its rate, the
-    learner's state (the plant's ``stance_state``; the contact point is below the foot centre)."""
-    q = np.atleast_2d(q)
-    qd = np.atleast_2d(qd)
+    """(d, ḋ) per tick [m, m/s] with ``stance`` (0 left, 1 right) on the ground: the learner's
+    state, from the plant's own ``stance_state`` (Rust) at each tick's ``q``, ``qd``."""
+    q = np.atleast_2d(np.asarray(q, dtype=np.float64))
+    qd = np.atleast_2d(np.asarray(qd, dtype=np.float64))
+    plant = BipedSim(dict(lengths.plant_params) or None)
     d = np.empty(len(q))
     d_dot = np.empty(len(q))
-    for leg, column, shin in ((0, 2, lengths.shin_left_m), (1, 4, lengths.shin_right_m)):
-        rows = np.asarray(stance) == leg
-        hip_angle, knee_angle = q[rows, column], q[rows, column + 1]
-        hip_rate, knee_rate = qd[rows, column], qd[rows, column + 1]
-        shin_angle = hip_angle - knee_angle
-        foot_x = lengths.thigh_m * np.sin(hip_angle) + shin * np.sin(shin_angle)
-        foot_x_rate = lengths.thigh_m * np.cos(hip_angle) * hip_rate + shin * np.cos(shin_angle) * (
-            hip_rate - knee_rate
-        )
-        d[rows] = -foot_x
-        d_dot[rows] = -foot_x_rate
+    for tick, leg in enumerate(np.asarray(stance)):
+        plant.set_state(q[tick], qd[tick])
+        d[tick], d_dot[tick] = plant.stance_state("left" if leg == 0 else "right")
     return d, d_dot
 
 
