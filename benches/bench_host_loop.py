@@ -18,7 +18,14 @@ import sys
 import numpy as np
 
 import pmrl
-from pmrl.hardware import HostLoop, NetworkRobot, SafetyTrip, SensorWatchdog
+from pmrl.hardware import (
+    ControllerStep,
+    HostLoop,
+    NetworkRobot,
+    SafeRobot,
+    SafetyTrip,
+    SensorWatchdog,
+)
 
 
 def main() -> None:
@@ -43,9 +50,9 @@ def main() -> None:
         url = robot_process.stdout.readline().split()[1]
         limit_s = args.watchdog_ms / 1e3
         watchdog = SensorWatchdog(stale_after_s=limit_s, max_gap_s=limit_s)
-        with NetworkRobot(url, watchdog=watchdog) as robot:
+        with SafeRobot(NetworkRobot(url), watchdog=watchdog) as robot:
             robot.arm()
-            loop = HostLoop(robot, pmrl.WalkingController(), fall_detector=None)
+            loop = HostLoop(robot, ControllerStep(pmrl.WalkingController()))
             records: list = []
             ticks = 10**9 if args.lockstep else int(args.seconds * 1000)
             try:

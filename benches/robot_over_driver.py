@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any
 
 import pmrl
-from pmrl.hardware import NetworkRobot, SensorWatchdog
+from pmrl.hardware import NetworkRobot, SafeRobot, SensorWatchdog
 from pmrl.hardware.robot_train import resolve_walker_table, robot_train
 from pmrl.hardware.walker import HardwareWalker
 from pmrl.trainer import WALL_CLOCK_COLUMNS, run_trial
@@ -109,12 +109,12 @@ def faulty_walks(learner: pmrl.PoincareLearner, walker_table: dict[str, Any], tr
                   str(fault_seed), "--watchdog-ms", "200")
         with sim_robot(*faults) as url:
             watchdog = SensorWatchdog(stale_after_s=0.2, max_gap_s=0.2)
-            with NetworkRobot(url, watchdog=watchdog) as robot:
+            with SafeRobot(NetworkRobot(url), watchdog=watchdog) as robot:
                 walker = HardwareWalker(robot, pmrl.TrialEngine(table))
                 outcome = run_trial(walker, learner, seed=0)
         rows.append({
             "fault_seed": fault_seed, "walked": outcome.success, "steps": outcome.steps,
-            "robot_time_s": outcome.duration_s, "out_of_order": watchdog.out_of_order,
+            "robot_time_s": outcome.duration_s, "out_of_order": robot.frames_out_of_order,
             "missing_frames_s": round(watchdog.missing_frames_s, 3),
         })
         print(json.dumps(rows[-1]), flush=True)

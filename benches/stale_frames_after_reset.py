@@ -18,7 +18,7 @@ import argparse
 import subprocess
 import sys
 
-from pmrl.hardware import NetworkRobot, SafetyTrip, SensorWatchdog
+from pmrl.hardware import NetworkRobot, SafeRobot, SafetyTrip, SensorWatchdog
 
 ZERO = (0.0, 0.0, 0.0, 0.0)
 
@@ -44,7 +44,7 @@ def main() -> None:
                                   max_gap_s=args.watchdog_ms / 1e3)
         stale_after_us = (args.ticks - 5) * 1000
         stale, trips, first_stamps = 0, 0, []
-        with NetworkRobot(url, watchdog=watchdog) as robot:
+        with SafeRobot(NetworkRobot(url), watchdog=watchdog) as robot:
             for _ in range(args.cycles):
                 try:
                     robot.arm()
@@ -61,7 +61,8 @@ def main() -> None:
                     continue
                 first_stamps.append(first.timestamp_us)
                 stale += first.timestamp_us > stale_after_us
-            rejected = {reason.value: count for reason, count in robot.decoder.rejected.items()}
+            rejected = {reason.value: count
+                        for reason, count in robot.robot.decoder.rejected.items()}
         print(f"cycles {args.cycles}: first frame after RESET/ARM predated the RESET in {stale}, "
               f"safety trips {trips}")
         print(f"first frames' timestamps [ms]: {[round(t / 1000, 1) for t in first_stamps]}")

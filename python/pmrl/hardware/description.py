@@ -14,16 +14,17 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import sys
 from collections.abc import Mapping
 from typing import Any
 
 from pmrl import _toml
 from pmrl.hardware.safety import RobotLimits
 
-try:
+if sys.version_info >= (3, 11):
     import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib  # type: ignore[no-redef]
+else:
+    import tomli as tomllib
 
 SIMULATED_TORQUE_LIMIT_N_M = 8.0
 """The simulated robot's torque limit per joint, N·m: its walking torques stay below 3 N·m

@@ -144,10 +144,8 @@ class HardwareWalker:
         """The engine's answer to ``frame``: the trial's first torques, or the next ones."""
         if self._beginning:
             self._beginning = False
-            torques = self.engine.begin(*_reading(frame))
-        else:
-            torques = self.engine.tick(*_reading(frame), frame.applied_torques, ticks=ticks,
-                                       dt=dt_s)
+            return self.engine.begin(*_reading(frame)).tolist()  # type: ignore[no-any-return]
+        torques = self.engine.tick(*_reading(frame), frame.applied_torques, ticks=ticks, dt=dt_s)
         return None if torques is None else torques.tolist()
 
     def _stop(self, error: BaseException) -> None:
