@@ -16,7 +16,13 @@ from tests_support import LOCKSTEP, sim_robot
 
 from pmrl import _checkpoint
 from pmrl.config import load_config
-from pmrl.hardware.robot_train import LINK_ERRORS, TRIAL_LOG_DIR, OperatorAbsent, robot_train
+from pmrl.hardware.robot_train import (
+    LINK_ERRORS,
+    LOOP_STATS_NAME,
+    TRIAL_LOG_DIR,
+    OperatorAbsent,
+    robot_train,
+)
 from pmrl.hardware.trial_log import read_log
 from pmrl.trainer import TRIALS_NAME, WALL_CLOCK_COLUMNS, train
 
@@ -61,6 +67,18 @@ def test_auto_reset_run_writes_trials_checkpoint_and_trial_logs(uninterrupted):
     assert all(r.steps >= 6 for r in uninterrupted.records), "the state machine's six steps"
 
 
+def test_every_trial_on_the_robot_has_a_row_of_loop_timing(uninterrupted):
+    with open(uninterrupted.run_dir / LOOP_STATS_NAME) as file:
+        rows = list(csv.DictReader(file))
+    # The training trials and the final greedy evaluation, in order, on the one host loop.
+    assert [int(r["robot_trial"]) for r in rows] == list(range(1, TRIALS + 2))
+    assert all(r["outcome"] in ("fell", "limit") for r in rows)
+    ticks = [int(r["ticks"]) for r in rows]
+    # One loop tick per 1 ms robot tick of the trial (lock-step: none lost), plus its first frame.
+    assert ticks[:TRIALS] == [round(r.duration_s * 1000) + 1 for r in uninterrupted.records]
+    assert all(int(r["deadline_misses"]) == 0 and float(r["latency_max_us"]) > 0 for r in rows)
+
+
 def test_the_run_over_the_driver_equals_the_run_in_simulation(tmp_path, uninterrupted):
     direct = train(CONFIG, out_dir=tmp_path, run_name="direct")
     assert reproducible(uninterrupted) == reproducible(direct)
@@ -88,15 +106,17 @@ def test_robot_dying_mid_trial_aborts_it_and_the_run_resumes(tmp_path, uninterru
     assert suffixes == [".aborted"] + [".log"] * (TRIALS + 1)
 
 
-def test_without_auto_reset_the_operator_is_prompted_before_each_trial(tmp_path):
+def test_without_auto_reset_the_operator_is_prompted_before_each_trial(tmp_path, capsys):
     prompts = []
     config = load_config("robot", {"trial": {"n_trials": 1}, "walker": {"time_limit_s": 0.5}})
     with sim_robot(*ROBOT) as (url, _):
         result = robot_train(url, config, out_dir=tmp_path, run_name="manual",
-                             prompt=prompts.append, stale_after_s=STALE_S)
+                             prompt=prompts.append, stale_after_s=STALE_S, progress=True)
     assert len(result.records) == 1
     assert len(prompts) == 2  # the training trial and the final greedy evaluation
     assert all("reset the robot" in p for p in prompts)
+    printed = capsys.readouterr().out
+    assert "host loop over the run's trials" in printed and "deadline misses     0" in printed
 
 
 def test_resume_refuses_a_different_config(uninterrupted):
