@@ -6,6 +6,7 @@ hardware walker refuses an engine whose geometry is not the robot's description.
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import pytest
 
@@ -80,3 +81,10 @@ def test_a_description_round_trips_through_its_toml_file(tmp_path):
         RobotDescription.load(path)
     with pytest.raises(ValueError, match="thigh_length_m = -0.2"):
         dataclasses.replace(description, thigh_length_m=-0.2)
+
+
+def test_the_example_description_file_is_the_simulated_robot():
+    """examples/robot_description.toml, the template docs/hardware.md points to, loads and
+    describes the simulated robot."""
+    path = Path(__file__).resolve().parent.parent / "examples" / "robot_description.toml"
+    assert RobotDescription.load(path) == RobotDescription.simulated()
