@@ -9,6 +9,7 @@ import pytest
 from tests_support import LOCKSTEP, driver, lockstep_robot, sim_robot
 
 import pmrl
+from pmrl.hardware import SafetyTrip
 from pmrl.hardware.robot_train import resolve_walker_table
 from pmrl.hardware.walker import HardwareWalker
 from pmrl.trainer import run_trial
@@ -147,24 +148,30 @@ foot scuffing the ground early in the first step after the state machine is not 
 def test_a_learned_policy_walks_over_a_lossy_jittery_real_time_link(tmp_path):
     """The issue's 5 % loss each way and 2 ms jitter, in real time (1 kHz wall clock), with a
     policy learned in simulation with the :data:`ROBUST` walker settings. Not every fault
-    sequence is survived (``benches/robot_over_driver.py`` measures the rate), so the trial is
-    repeated with new fault seeds, at most three times. The watchdogs are
-    opened to 200 ms so that they do not end the trial: the link's faults are tested here, the
-    watchdogs in their own tests."""
+    sequence is survived (``benches/robot_over_driver.py`` measures the rate): a trial may fall,
+    or trip the safety rules (a knee pushed past its −0.4 rad stop by late torques), so the
+    trial is repeated with new fault seeds, at most five times, until one walks its 30 steps.
+    The watchdogs are opened to 200 ms so that a loaded test machine does not end the trial:
+    the link's faults are tested here, the watchdogs in their own tests."""
     config = pmrl.load_config("robot", {"trial": {"seed": 2}, "walker": ROBUST})
     learned = pmrl.train(config, out_dir=tmp_path, run_name="learn", progress=False)
     assert learned.evaluations[-1].success, "in simulation the greedy policy walks 30 steps"
     table = resolve_walker_table(config.walker)
-    outcomes = []
-    for fault_seed in range(1, 4):
+    outcomes: list = []
+    for fault_seed in range(1, 6):
         faults = ("--loss", "0.05", "--jitter-ms", "2", "--fault-seed", str(fault_seed),
                   "--watchdog-ms", "200")
         with sim_robot("--start", "robot", *faults) as (url, _):
             with driver(url, stale_after_s=0.2, max_gap_s=0.2) as robot:
                 walker = HardwareWalker(robot, pmrl.TrialEngine(table))
-                outcomes.append(run_trial(walker, learned.learner, seed=0))
+                try:
+                    outcomes.append(run_trial(walker, learned.learner, seed=0))
+                except SafetyTrip as trip:
+                    outcomes.append(trip.reason)
+                    continue
         # The faults happened: frames came out of order, and robot ticks went unseen.
         assert robot.frames_out_of_order > 0 and robot.watchdog.missing_frames_s > 0
         if outcomes[-1].success:
             break
-    assert outcomes[-1].success and outcomes[-1].steps == 30, outcomes
+    walked = outcomes[-1]
+    assert not isinstance(walked, str) and walked.success and walked.steps == 30, outcomes

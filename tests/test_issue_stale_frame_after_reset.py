@@ -25,7 +25,9 @@ from pmrl.hardware.sim_robot import SimRobotConfig, walker_start
 
 
 def lockstep_driver(link: InProcessLink) -> SafeRobot:
-    return SafeRobot(NetworkRobot(link), watchdog=SensorWatchdog(stale_after_s=2.0))
+    """The host's driver of the link's robot, with the description that robot gives."""
+    robot = NetworkRobot(link, description=link.robot.config.description)
+    return SafeRobot(robot, watchdog=SensorWatchdog(stale_after_s=2.0))
 
 
 def test_the_first_frame_after_reset_and_arm_is_of_the_reset_robot():
