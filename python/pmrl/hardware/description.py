@@ -30,15 +30,17 @@ SIMULATED_TORQUE_LIMIT_N_M = 8.0
 """The simulated robot's torque limit per joint, N·m: its walking torques stay below 3 N·m
 under the paper's PD gains, so the limit leaves a margin and still stops a runaway."""
 
-GEOMETRY_KEYS = {
+ENGINE_KEYS = {
     "thigh_length_m": "plant.thigh_length_m",
     "shin_length_m": "plant.shin_length_m",
     "right_shin_extra_length_m": "plant.boom_right_shin_extra_length_m",
     "foot_radius_m": "plant.foot_radius_m",
     "trunk_length_m": "plant.trunk_length_m",
     "fall_height_m": "fall_height_m",
+    "control_period_s": "plant.timestep_s",
 }
-"""Each geometry field of a description → the walker key it sets in the trial engine."""
+"""Each field of a description the trial engine needs → the walker key it sets there: the
+geometry of the section state (d, ḋ), the fall height, and the control tick."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -156,12 +158,12 @@ class RobotDescription:
         return _toml.dumps(data)
 
     def walker_overrides(self) -> dict[str, float]:
-        """The walker keys this description sets (:data:`GEOMETRY_KEYS`)."""
-        return {key: float(getattr(self, field)) for field, key in GEOMETRY_KEYS.items()}
+        """The walker keys this description sets (:data:`ENGINE_KEYS`)."""
+        return {key: float(getattr(self, field)) for field, key in ENGINE_KEYS.items()}
 
 
 def engine_table(walker: Mapping[str, Any], description: RobotDescription) -> dict[str, Any]:
-    """The walker table ``walker`` with the robot's geometry and fall height from
+    """The walker table ``walker`` with the robot's geometry, fall height and control tick from
     ``description``: what the hardware walker's :class:`pmrl.TrialEngine` is built from."""
     return {**walker, **description.walker_overrides()}
 
