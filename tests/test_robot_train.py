@@ -104,6 +104,12 @@ def test_robot_dying_mid_trial_aborts_it_and_the_run_resumes(tmp_path, uninterru
     assert reproducible(resumed) == reproducible(uninterrupted)
     suffixes = sorted(p.suffix for p in (run / TRIAL_LOG_DIR).iterdir())
     assert suffixes == [".aborted"] + [".log"] * (TRIALS + 1)
+    # The loop's timing of the aborted trial stays; the resumed run's rows follow it.
+    with open(run / LOOP_STATS_NAME) as file:
+        rows = list(csv.DictReader(file))
+    assert [int(r["robot_trial"]) for r in rows] == list(range(1, TRIALS + 3))
+    assert rows[0]["outcome"] == "aborted" and int(rows[0]["ticks"]) > 0
+    assert all(r["outcome"] in ("fell", "limit") for r in rows[1:])
 
 
 def test_without_auto_reset_the_operator_is_prompted_before_each_trial(tmp_path, capsys):
