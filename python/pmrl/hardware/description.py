@@ -19,6 +19,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from pmrl import _toml
+from pmrl._core import BipedSim, Walker
 from pmrl.hardware.safety import RobotLimits
 
 if sys.version_info >= (3, 11):
@@ -93,8 +94,6 @@ class RobotDescription:
         overrides ``plant_params``): its link lengths and joint stops, ``torque_limit_n_m`` on
         every joint (the simulated firmware's clip) and ``fall_height_m`` (None: the walker's
         default, §II-D's 0.38 m)."""
-        from pmrl._core import BipedSim, Walker
-
         if fall_height_m is None:
             fall_height_m = float(Walker.default_config()["fall_height_m"])
         params = BipedSim(dict(plant_params) if plant_params else None).params
@@ -115,8 +114,6 @@ class RobotDescription:
     def of_walker(walker: Mapping[str, Any]) -> RobotDescription:
         """The simulated robot a walker table (``pmrl.Walker`` keys) simulates: its ``plant.*``
         keys and ``fall_height_m``; what ``pmrl sim-robot --start PRESET`` serves."""
-        from pmrl._core import Walker
-
         table = {**Walker.default_config(), **walker}
         plant = {k.removeprefix("plant."): float(v) for k, v in table.items()
                  if k.startswith("plant.")}
