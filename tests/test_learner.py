@@ -383,8 +383,11 @@ def test_same_seed_same_actions_and_models_bit_for_bit() -> None:
     assert first.to_dict() != other.to_dict()
 
 
-def test_checkpoint_round_trip_is_bit_identical_and_continues_identically() -> None:
-    learner = PoincareLearner(replace(LearnerConfig(), policy_learning_rate=0.3))
+@pytest.mark.parametrize("gradient", ["value", "value_cost", "q"])
+def test_checkpoint_round_trip_is_bit_identical_and_continues_identically(gradient: str) -> None:
+    """Every policy gradient, with its outcome models (``value_cost``, ``q``) in the state."""
+    config = replace(LearnerConfig(), policy_learning_rate=0.3, policy_gradient=gradient)
+    learner = PoincareLearner(config)
     rollout(learner, seed=9, n_options=60)
     state = learner.to_dict()
     restored = PoincareLearner.from_dict(copy.deepcopy(state))
@@ -422,6 +425,11 @@ def test_checkpoint_formats_and_shapes_are_checked() -> None:
         PoincareLearner.from_dict({**robot.to_dict(), "models": state["models"]})
     with pytest.raises(ValueError, match="lack"):
         PoincareLearner.from_dict({**state, "models": {"value": state["models"]["value"]}})
+    q_models = PoincareLearner(replace(LearnerConfig(), policy_gradient="q")).to_dict()["models"]
+    with pytest.raises(ValueError, match=r"\['outcome1', 'outcome2'\]: expected only"):
+        PoincareLearner.from_dict({**state, "models": q_models})
+    with pytest.raises(ValueError, match=r"lack \['outcome1', 'outcome2'\]"):
+        PoincareLearner.from_dict({**state, "config": {**state["config"], "policy_gradient": "q"}})
 
 
 MALFORMED_STATES = {

@@ -410,9 +410,6 @@ class PoincareLearner:
                 f"learner checkpoint models is a {type(models).__name__}: expected a dict of "
                 f"bytes by name {_MODEL_NAMES}"
             )
-        unknown = sorted(str(name) for name in models if name not in _MODEL_NAMES)
-        if unknown:
-            raise ValueError(f"learner checkpoint models {unknown}: expected only {_MODEL_NAMES}")
         for name, blob in models.items():
             if not isinstance(blob, (bytes, bytearray)):
                 raise TypeError(
@@ -457,6 +454,12 @@ class PoincareLearner:
 
     def _restore_models(self, models: dict[str, bytes]) -> None:
         names = (*_MODEL_NAMES, *_OUTCOME_NAMES[: len(self._outcomes)])
+        unknown = sorted(str(name) for name in models if name not in names)
+        if unknown:
+            raise ValueError(
+                f"learner checkpoint models {unknown}: expected only {names} for "
+                f"policy_gradient = {self._config.policy_gradient!r}"
+            )
         missing = [name for name in names if name not in models]
         if missing:
             raise ValueError(f"learner checkpoint models lack {missing}: expected {names}")
