@@ -57,7 +57,7 @@ impl ControllerParams {
         Self {
             oscillator,
             pd: PdGains::paper(),
-            initial_phase_rad: oscillator.reset_phase_rad,
+            initial_phase_rad: oscillator.phase_reset_rad,
             initial_stance: Leg::Left,
             min_swing_s: DEFAULT_MIN_SWING_S,
         }
@@ -121,7 +121,7 @@ pub struct ControllerSnapshot {
 /// φ_reset at its touchdown and has advanced at ω since.
 fn swing_time_at(params: &ControllerParams, phase_rad: f64, stance: Leg) -> f64 {
     let oscillator = &params.oscillator;
-    wrap_phase(leg_phase(phase_rad, stance) - oscillator.reset_phase_rad)
+    wrap_phase(leg_phase(phase_rad, stance) - oscillator.phase_reset_rad)
         / oscillator.frequency_rad_s
 }
 

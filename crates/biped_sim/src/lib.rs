@@ -20,6 +20,7 @@ pub mod pattern;
 pub mod pd;
 pub mod plant;
 pub mod sensors;
+pub mod settings;
 pub mod stance;
 pub mod state_machine;
 pub mod walker;

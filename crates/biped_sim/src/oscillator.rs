@@ -5,32 +5,41 @@ use std::f64::consts::{PI, TAU};
 use crate::gait::{wrap_phase, Leg, Section};
 use crate::{Error, Result};
 
+/// The paper's gait period in simulation (§III), s.
+pub const SIMULATION_PERIOD_S: f64 = 0.9;
+/// The paper's φ_reset in simulation (§II-C), rad.
+pub const SIMULATION_PHASE_RESET_RAD: f64 = 0.7;
+/// The paper's gait period on its robot (§IV), s.
+pub const ROBOT_PERIOD_S: f64 = 0.84;
+/// The paper's φ_reset on its robot (§IV), rad.
+pub const ROBOT_PHASE_RESET_RAD: f64 = 0.3;
+
 /// Parameters of the [`PhaseOscillator`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OscillatorParams {
     /// ω = 2π / T, rad/s: the phase velocity between resets.
     pub frequency_rad_s: f64,
     /// φ_reset, rad, in [0, π): the phase set at left touchdown; right touchdown sets π + φ_reset.
-    pub reset_phase_rad: f64,
+    pub phase_reset_rad: f64,
 }
 
 impl OscillatorParams {
     /// The simulation values of the paper (§III, §II-C): T = 0.9 s (ω = 2π/0.9 ≈ 6.98 rad/s),
     /// φ_reset = 0.7 rad.
     pub fn simulation() -> Self {
-        Self::from_period(0.9, 0.7)
+        Self::from_period(SIMULATION_PERIOD_S, SIMULATION_PHASE_RESET_RAD)
     }
 
     /// The real-robot values of the paper (§IV): T = 0.84 s (ω ≈ 7.48 rad/s), φ_reset = 0.3 rad.
     pub fn robot() -> Self {
-        Self::from_period(0.84, 0.3)
+        Self::from_period(ROBOT_PERIOD_S, ROBOT_PHASE_RESET_RAD)
     }
 
     /// ω = 2π / `period_s` and the given φ_reset (rad). Not validated until used.
-    pub fn from_period(period_s: f64, reset_phase_rad: f64) -> Self {
+    pub fn from_period(period_s: f64, phase_reset_rad: f64) -> Self {
         Self {
             frequency_rad_s: TAU / period_s,
-            reset_phase_rad,
+            phase_reset_rad,
         }
     }
 
@@ -43,10 +52,10 @@ impl OscillatorParams {
                 "a finite phase velocity > 0 rad/s (period > 0)",
             ));
         }
-        if !(0.0..PI).contains(&self.reset_phase_rad) {
+        if !(0.0..PI).contains(&self.phase_reset_rad) {
             return Err(Error::invalid(
-                "reset_phase_rad",
-                self.reset_phase_rad,
+                "phase_reset_rad",
+                self.phase_reset_rad,
                 "a reset phase in [0, π) rad",
             ));
         }
@@ -115,7 +124,7 @@ impl PhaseOscillator {
                 (wrap_phase(before + advance), advance)
             }
             Some(leg) => {
-                let target = self.params.reset_phase_rad + leg.phase_offset_rad();
+                let target = self.params.phase_reset_rad + leg.phase_offset_rad();
                 let jump = wrap_phase(target - before);
                 (target, if jump <= PI { jump } else { 0.0 })
             }

@@ -304,8 +304,8 @@ fn parameters_are_validated_at_construction() {
     p.pd.torque_limit_n_m = Some(0.0);
     assert_eq!(name(p), "torque_limit");
     let mut p = ControllerParams::simulation();
-    p.oscillator.reset_phase_rad = PI;
-    assert_eq!(name(p), "reset_phase_rad");
+    p.oscillator.phase_reset_rad = PI;
+    assert_eq!(name(p), "phase_reset_rad");
     let mut p = ControllerParams::simulation();
     p.oscillator.frequency_rad_s = f64::NAN;
     assert_eq!(name(p), "frequency_rad_s");

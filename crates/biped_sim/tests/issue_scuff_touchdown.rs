@@ -104,8 +104,8 @@ fn reset_to_starts_the_window_at_the_touchdown_the_phase_implies() {
 #[test]
 fn robot_preset_touchdowns_come_at_the_rate_of_the_period() {
     let config = WalkerConfig::robot();
-    let omega = TAU / config.period_s;
-    let step_time_s = (PI - config.phase_reset_rad) / omega;
+    let omega = TAU / config.controller.period_s;
+    let step_time_s = (PI - config.controller.phase_reset_rad) / omega;
     let mut walker = Walker::new(config).unwrap();
 
     let mut last = walker.reset(0).unwrap();

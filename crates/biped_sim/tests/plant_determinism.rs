@@ -124,7 +124,12 @@ fn invalid_parameters_are_named() {
 fn parameters_enumerate_with_table_i_values_and_round_trip() {
     let params = BipedParams::default();
     let entries = params.entries();
-    let value = |key: &str| entries.iter().find(|e| e.key == key).map(|e| e.value);
+    let value = |key: &str| {
+        entries
+            .iter()
+            .find(|e| e.key == key)
+            .and_then(|e| e.value.as_number())
+    };
     assert_eq!(value("trunk_mass_kg"), Some(2.0));
     assert_eq!(value("thigh_inertia_kg_m2"), Some(6.9e-4));
     assert_eq!(value("shin_length_m"), Some(0.2));
@@ -140,7 +145,7 @@ fn parameters_enumerate_with_table_i_values_and_round_trip() {
             "{}",
             entry.key
         );
-        copy.set(entry.key, entry.value).expect("known key");
+        copy.set(entry.key, entry.value.clone()).expect("known key");
     }
     assert_eq!(copy, params);
     assert_eq!(BipedParams::on_metal().ground_friction, 0.3);

@@ -59,9 +59,10 @@ fn both(config: WalkerConfig, seed: u64, u: impl Fn(usize) -> Vec<f64>) {
 #[test]
 fn an_outside_plant_gives_the_walkers_results_bit_for_bit() {
     both(WalkerConfig::simulation(), 0, |_| vec![0.4, -0.2]);
-    let noisy = WalkerConfig {
-        initial_angle_noise_rad: 0.05,
-        ..WalkerConfig::simulation()
+    let noisy = {
+        let mut config = WalkerConfig::simulation();
+        config.start.initial_angle_noise_rad = 0.05;
+        config
     };
     both(noisy, 2, |i| vec![0.1 * (i % 4) as f64, -0.1]);
     both(WalkerConfig::robot(), 0, |i| {
@@ -70,10 +71,11 @@ fn an_outside_plant_gives_the_walkers_results_bit_for_bit() {
 }
 
 fn begun() -> (TrialEngine, BipedPlant) {
-    let config = WalkerConfig {
-        discount_per_step: 0.999,
-        time_limit_s: 0.005,
-        ..WalkerConfig::simulation()
+    let config = {
+        let mut config = WalkerConfig::simulation();
+        config.reward.discount_per_step = 0.999;
+        config.limits.time_limit_s = 0.005;
+        config
     };
     let mut plant = BipedPlant::new(config.plant, false).unwrap();
     let mut walker = Walker::new(config).unwrap();

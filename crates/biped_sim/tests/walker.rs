@@ -55,10 +55,11 @@ fn identical_inputs_give_bit_identical_results_and_reset_restores_exactly() {
 
 #[test]
 fn seeded_initial_noise_is_reproducible_and_changes_the_start() {
-    let config = WalkerConfig {
-        initial_angle_noise_rad: 0.02,
-        initial_velocity_noise_m_s: 0.05,
-        ..WalkerConfig::default()
+    let config = {
+        let mut config = WalkerConfig::default();
+        config.start.initial_angle_noise_rad = 0.02;
+        config.start.initial_velocity_noise_m_s = 0.05;
+        config
     };
     let mut w = walker(config);
     let one = w.reset(1).unwrap();
@@ -148,7 +149,7 @@ fn with_zero_offsets_the_desired_angles_are_the_nominal_pattern() {
 #[test]
 fn offset_changes_keep_the_desired_angles_c2_and_only_touchdowns_jump() {
     let config = WalkerConfig::default();
-    let reset = config.phase_reset_rad;
+    let reset = config.controller.phase_reset_rad;
     let mut w = walker(config);
     let dt = 1e-3;
     let u = |i: usize| if i % 2 == 0 { [0.4, -0.3] } else { [0.2, 0.1] };
@@ -215,7 +216,7 @@ fn offset_changes_keep_the_desired_angles_c2_and_only_touchdowns_jump() {
 #[test]
 fn discounted_reward_is_eq_12_summed_over_the_trace() {
     let config = WalkerConfig::default();
-    let gamma = config.discount_per_step;
+    let gamma = config.reward.discount_per_step;
     let mut w = walker(config);
     let results = trial(&mut w, 0, 6, |_| WALKING_OFFSET);
     for pair in results.windows(2).skip(1) {
@@ -250,9 +251,10 @@ fn reward_function_matches_a_hand_computation() {
     assert!((reward.step(&[1.0, 2.0, 3.0, 4.0], 0.5) + 0.0025).abs() < 1e-15);
     assert_eq!(reward.fall(), -1.0);
     assert_eq!(reward.half_cycle(), 0.0);
-    let survival = RewardFunction::new(&WalkerConfig {
-        reward: biped_sim::walker::RewardKind::Survival,
-        ..WalkerConfig::default()
+    let survival = RewardFunction::new(&{
+        let mut config = WalkerConfig::default();
+        config.reward.reward = biped_sim::walker::RewardKind::Survival;
+        config
     });
     assert_eq!(survival.step(&[1.0, 2.0, 3.0, 4.0], 0.5), 0.0);
     assert_eq!(survival.half_cycle(), 0.1);
@@ -260,11 +262,12 @@ fn reward_function_matches_a_hand_computation() {
 
 #[test]
 fn survival_reward_pays_per_half_cycle_and_a_fall_costs_one() {
-    let config = WalkerConfig {
-        reward: biped_sim::walker::RewardKind::Survival,
-        ..WalkerConfig::default()
+    let config = {
+        let mut config = WalkerConfig::default();
+        config.reward.reward = biped_sim::walker::RewardKind::Survival;
+        config
     };
-    let gamma = config.discount_per_step;
+    let gamma = config.reward.discount_per_step;
     let mut w = walker(config);
     let results = trial(&mut w, 0, 40, |_| [0.0, 0.0]);
     let last = results.last().unwrap();
@@ -297,9 +300,10 @@ fn u_zero_falls_within_a_few_steps_and_a_constant_offset_walks_five_times_longer
 
 #[test]
 fn trial_ends_at_the_time_limit_and_at_the_step_limit() {
-    let mut w = walker(WalkerConfig {
-        time_limit_s: 1.0,
-        ..WalkerConfig::default()
+    let mut w = walker({
+        let mut config = WalkerConfig::default();
+        config.limits.time_limit_s = 1.0;
+        config
     });
     let results = trial(&mut w, 0, 100, |_| WALKING_OFFSET);
     let last = results.last().unwrap();
@@ -309,9 +313,10 @@ fn trial_ends_at_the_time_limit_and_at_the_step_limit() {
         w.run_option(&[0.0, 0.0], false),
         Err(Error::TrialOver(_))
     ));
-    let mut w = walker(WalkerConfig {
-        step_limit: 3,
-        ..WalkerConfig::default()
+    let mut w = walker({
+        let mut config = WalkerConfig::default();
+        config.limits.step_limit = 3;
+        config
     });
     let last = trial(&mut w, 0, 100, |_| WALKING_OFFSET).pop().unwrap();
     assert!(last.timed_out && last.steps == 3);
@@ -345,9 +350,10 @@ fn bad_actions_are_rejected_before_anything_moves() {
 
 #[test]
 fn knee_action_takes_one_value() {
-    let mut w = walker(WalkerConfig {
-        action: biped_sim::walker::ActionKind::Knee,
-        ..WalkerConfig::default()
+    let mut w = walker({
+        let mut config = WalkerConfig::default();
+        config.pattern.action = biped_sim::walker::ActionKind::Knee;
+        config
     });
     w.reset(0).unwrap();
     assert!(w.run_option(&[0.0, 0.0], false).is_err());
@@ -435,7 +441,7 @@ fn start_state_is_where_reset_starts() {
         let mut walker = walker(config);
         let start = walker.start_state(5).unwrap();
         assert_eq!(walker.state(), start);
-        assert_eq!(start.1[0], walker.config().initial_hip_velocity_m_s);
+        assert_eq!(start.1[0], walker.config().start.initial_hip_velocity_m_s);
         let params = walker.config().plant;
         let lowest = foot_height(&params, &start.0, Leg::Left).min(foot_height(
             &params,

@@ -244,7 +244,7 @@ impl WalkingController {
     /// φ_reset, rad: the phase set at a left touchdown (π + φ_reset at a right one).
     #[getter]
     fn reset_phase(&self) -> f64 {
-        self.inner.params().oscillator.reset_phase_rad
+        self.inner.params().oscillator.phase_reset_rad
     }
 
     /// The stance leg, "left" or "right".

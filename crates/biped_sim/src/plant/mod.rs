@@ -17,5 +17,5 @@ pub use biped_plant::{
     BipedPlant, MAX_HIP_IMPULSE_N_S, MAX_TORQUE_N_M, STANDING_KNEE_RAD, STANDING_SPREAD_RAD,
 };
 pub use kinematics::{Coordinates, COORDINATE_COUNT};
-pub use params::{BipedParams, ParamEntry, METAL_GROUND_FRICTION};
+pub use params::{BipedParams, METAL_GROUND_FRICTION};
 pub use rollout::pd_rollout;

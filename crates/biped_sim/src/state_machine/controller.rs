@@ -2,141 +2,50 @@
 
 use crate::gait::Leg;
 use crate::pd::PdGains;
+use crate::settings::{settings, Range};
 use crate::{Error, Result, SensorReading};
 
-/// Targets, switching thresholds and gains of the [`StateMachineController`].
-///
-/// Defaults were tuned by hand on the simulated robot (a grid over the four targets and the
-/// threshold): pushed at 0.35 m/s from the plant's standing state, the robot walks 15 s
-/// forward (41 steps, 7.5 m; stride ≈ 0.7 s), and the pattern recorded from it, run by the
-/// walking controller at the paper's robot settings (T = 0.84 s, φ_reset = 0.3 rad), falls
-/// with u = 0 while some constant knee offsets reach the 30-step limit.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StateMachineParams {
-    /// Stance hip target, rad (negative: extension, pushing the body forward).
-    pub stance_hip_rad: f64,
-    /// Stance knee target, rad (slightly flexed, the paper's stance-knee gain holds it).
-    pub stance_knee_rad: f64,
-    /// Swing hip target, rad (flexion: where the foot will be placed).
-    pub swing_hip_rad: f64,
-    /// Swing knee target during lift, rad (strong flexion clears the 3 cm round foot).
-    pub swing_knee_rad: f64,
-    /// Swing hip angle, rad, past which the knee extends for touchdown.
-    pub extend_hip_threshold_rad: f64,
-    /// Knee target while extending for touchdown, rad.
-    pub extend_knee_rad: f64,
-    /// Contacts of the swing foot earlier than this after the touchdown that started its swing
-    /// are ignored, s (a toe scuff or a bounce at liftoff is not a touchdown). Timed from that
-    /// touchdown, not from the foot's last liftoff, for the reasons given in
-    /// [`crate::stance::StanceTracker`], whose default debounce is the same 0.15 s.
-    pub min_swing_time_s: f64,
-    /// PD gains (eq. 11).
-    pub pd: PdGains,
-}
-
-impl Default for StateMachineParams {
-    fn default() -> Self {
-        Self {
-            stance_hip_rad: -0.1,
-            stance_knee_rad: 0.1,
-            swing_hip_rad: 0.4,
-            swing_knee_rad: 0.6,
-            extend_hip_threshold_rad: 0.35,
-            extend_knee_rad: 0.1,
-            min_swing_time_s: 0.15,
-            pd: PdGains::paper(),
-        }
+settings! {
+    /// Targets, switching thresholds and gains of the [`StateMachineController`].
+    ///
+    /// Defaults were tuned by hand on the simulated robot (a grid over the four targets and the
+    /// threshold): pushed at 0.35 m/s from the plant's standing state, the robot walks 15 s
+    /// forward (41 steps, 7.5 m; stride ≈ 0.7 s), and the pattern recorded from it, run by the
+    /// walking controller at the paper's robot settings (T = 0.84 s, φ_reset = 0.3 rad), falls
+    /// with u = 0 while some constant knee offsets reach the 30-step limit.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct StateMachineParams {
+        /// Stance hip target (negative: extension, pushing the body forward).
+        stance_hip_rad: f64 = -0.1, unit "rad", range Range::Finite;
+        /// Stance knee target (slightly flexed, the paper's stance-knee gain holds it).
+        stance_knee_rad: f64 = 0.1, unit "rad", range Range::Finite;
+        /// Swing hip target (flexion: where the foot will be placed).
+        swing_hip_rad: f64 = 0.4, unit "rad", range Range::Finite;
+        /// Swing knee target while lifting (strong flexion clears the 3 cm round foot).
+        swing_knee_rad: f64 = 0.6, unit "rad", range Range::Finite;
+        /// Swing hip angle past which the knee extends for touchdown.
+        extend_hip_threshold_rad: f64 = 0.35, unit "rad", range Range::Finite;
+        /// Knee target while extending for touchdown.
+        extend_knee_rad: f64 = 0.1, unit "rad", range Range::Finite;
+        /// Contacts of the swing foot earlier than this after the touchdown that started its
+        /// swing are ignored (a toe scuff or a bounce at liftoff is not a touchdown). Timed from
+        /// that touchdown, not from the foot's last liftoff, for the reasons given in
+        /// `biped_sim::stance::StanceTracker`, whose default debounce is the same.
+        min_swing_time_s: f64 = crate::stance::DEFAULT_MIN_SWING_S, unit "s", range Range::AtLeast(0.0);
+    }
+    fixed {
+        /// PD gains (eq. 11): the paper's, not a key.
+        pd: PdGains = PdGains::paper();
     }
 }
 
 impl StateMachineParams {
-    /// Every numeric parameter as `(key, value, unit, doc)`.
-    pub fn entries(&self) -> Vec<(&'static str, f64, &'static str, &'static str)> {
-        vec![
-            (
-                "stance_hip_rad",
-                self.stance_hip_rad,
-                "rad",
-                "stance hip target (negative: extension)",
-            ),
-            (
-                "stance_knee_rad",
-                self.stance_knee_rad,
-                "rad",
-                "stance knee target",
-            ),
-            (
-                "swing_hip_rad",
-                self.swing_hip_rad,
-                "rad",
-                "swing hip target (flexion)",
-            ),
-            (
-                "swing_knee_rad",
-                self.swing_knee_rad,
-                "rad",
-                "swing knee target while lifting",
-            ),
-            (
-                "extend_hip_threshold_rad",
-                self.extend_hip_threshold_rad,
-                "rad",
-                "swing hip angle past which the knee extends",
-            ),
-            (
-                "extend_knee_rad",
-                self.extend_knee_rad,
-                "rad",
-                "knee target while extending",
-            ),
-            (
-                "min_swing_time_s",
-                self.min_swing_time_s,
-                "s",
-                "swing-foot contacts earlier than this after liftoff are ignored",
-            ),
-        ]
-    }
-
-    /// Sets the parameter named `key`.
+    /// Checks every value against its declared range and the gains.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for an unknown key.
-    pub fn set(&mut self, key: &str, value: f64) -> Result<()> {
-        let slot = match key {
-            "stance_hip_rad" => &mut self.stance_hip_rad,
-            "stance_knee_rad" => &mut self.stance_knee_rad,
-            "swing_hip_rad" => &mut self.swing_hip_rad,
-            "swing_knee_rad" => &mut self.swing_knee_rad,
-            "extend_hip_threshold_rad" => &mut self.extend_hip_threshold_rad,
-            "extend_knee_rad" => &mut self.extend_knee_rad,
-            "min_swing_time_s" => &mut self.min_swing_time_s,
-            _ => {
-                return Err(Error::invalid(
-                    "state machine parameter",
-                    format!("unknown key {key:?}"),
-                    "a key listed by StateMachineParams::entries",
-                ))
-            }
-        };
-        *slot = value;
-        Ok(())
-    }
-
-    /// Checks that every value is finite, the minimum swing time ≥ 0 and the gains valid.
+    /// [`Error::InvalidParameter`] naming the first bad value.
     pub fn validate(&self) -> Result<()> {
-        for (key, value, _, _) in self.entries() {
-            if !value.is_finite() {
-                return Err(Error::invalid(key, value, "a finite number"));
-            }
-        }
-        if self.min_swing_time_s < 0.0 {
-            return Err(Error::invalid(
-                "min_swing_time_s",
-                self.min_swing_time_s,
-                "a time >= 0 s",
-            ));
-        }
+        self.check_ranges()?;
         self.pd.validate()
     }
 }

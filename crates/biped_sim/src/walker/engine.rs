@@ -146,8 +146,8 @@ impl TrialEngine {
         Ok(Self {
             reward: RewardFunction::new(&config),
             geometry: LegGeometry::of(&config.plant),
-            time_limit_ticks: (config.time_limit_s / dt).round() as u64,
-            ret: OptionReturn::new(config.discount_per_step),
+            time_limit_ticks: (config.limits.time_limit_s / dt).round() as u64,
+            ret: OptionReturn::new(config.reward.discount_per_step),
             config,
             controller,
             phase: Phase::Idle,
@@ -219,7 +219,7 @@ impl TrialEngine {
         self.touchdowns = 0;
         self.trace = None;
         self.controller
-            .reset_to(self.config.initial_phase_rad, Leg::Left)
+            .reset_to(self.config.start.initial_phase_rad, Leg::Left)
     }
 
     /// Begins a trial on its first `reading` and returns the torques to apply: the walking
@@ -233,9 +233,9 @@ impl TrialEngine {
     pub fn begin(&mut self, reading: &SensorReading) -> Result<[f64; JOINT_COUNT]> {
         reading.check_finite()?;
         self.prepare()?;
-        self.ret = OptionReturn::new(self.config.discount_per_step);
+        self.ret = OptionReturn::new(self.config.reward.discount_per_step);
         self.section_reward = 0.0;
-        let begun = if self.config.state_machine_steps == 0 {
+        let begun = if self.config.start.state_machine_steps == 0 {
             self.phase = Phase::Pattern;
             self.controller.tick(reading, 0.0)
         } else {
@@ -318,7 +318,7 @@ impl TrialEngine {
             Phase::Over(why) => return Err(Error::TrialOver(why.clone())),
         }
         self.controller.set_action(action)?;
-        self.ret = OptionReturn::new(self.config.discount_per_step);
+        self.ret = OptionReturn::new(self.config.reward.discount_per_step);
         self.section_reward = self.reward.half_cycle();
         self.option_start = self.ticks;
         self.trace = trace.then(Trace::default);
@@ -332,7 +332,7 @@ impl TrialEngine {
     /// [`Error::InvalidParameter`] for a `u` of the wrong length, with a non-finite value or one
     /// beyond [`MAX_ACTION_RAD`].
     pub fn check_action(&self, u: &[f64]) -> Result<crate::Action> {
-        action::parse(self.config.action, u)
+        action::parse(self.config.pattern.action, u)
     }
 
     /// The reward of one plant step that applied `applied_n_m` and ended at `reading` (eq. 12
@@ -340,7 +340,7 @@ impl TrialEngine {
     /// test. The tick-level trial pays this for every step, so both levels pay alike.
     pub fn score(&self, applied_n_m: &[f64; JOINT_COUNT], reading: &SensorReading) -> StepScore {
         let (mut reward, mut terms) = self.step_reward(applied_n_m, reading);
-        let fell = reading.hip_position_m[1] < self.config.fall_height_m;
+        let fell = reading.hip_position_m[1] < self.config.limits.fall_height_m;
         if fell {
             reward += self.reward.fall();
             terms.fall += self.reward.fall();
@@ -416,7 +416,7 @@ impl TrialEngine {
             terms.survival += self.section_reward;
         }
         self.ret.push(reward, &terms);
-        let step_limit = self.config.step_limit;
+        let step_limit = self.config.limits.step_limit;
         let timed_out = self.ticks >= self.time_limit_ticks
             || (step_limit > 0 && self.touchdowns >= step_limit);
         let mut step = if section.is_some() || timed_out {
@@ -449,11 +449,11 @@ impl TrialEngine {
             return Ok(torques);
         }
         self.touchdowns += 1;
-        if self.touchdowns < self.config.state_machine_steps {
+        if self.touchdowns < self.config.start.state_machine_steps {
             return Ok(torques);
         }
         let stance = machine.stance();
-        let phase = self.config.phase_reset_rad + stance.phase_offset_rad();
+        let phase = self.config.controller.phase_reset_rad + stance.phase_offset_rad();
         // On a clone (once per trial), so that a refused reading leaves the controller as it was.
         let mut controller = self.controller.clone();
         controller.reset_to(phase, stance)?;

@@ -51,8 +51,9 @@ impl InitialNoise {
                 0.0
             }
         };
-        let joint_angles_rad = std::array::from_fn(|_| uniform(config.initial_angle_noise_rad));
-        let hip_velocity_m_s = uniform(config.initial_velocity_noise_m_s);
+        let joint_angles_rad =
+            std::array::from_fn(|_| uniform(config.start.initial_angle_noise_rad));
+        let hip_velocity_m_s = uniform(config.start.initial_velocity_noise_m_s);
         Self {
             joint_angles_rad,
             hip_velocity_m_s,
@@ -72,12 +73,12 @@ pub fn pattern_start_state(
     config: &WalkerConfig,
     noise: &InitialNoise,
 ) -> Result<(Coordinates, Coordinates)> {
-    let phase = config.initial_phase_rad;
+    let phase = config.start.initial_phase_rad;
     let omega = controller.params().oscillator.frequency_rad_s;
     let desired = controller.desired(phase, 0);
     let rates = controller.desired(phase, 1).map(|r| r * omega);
     let angles: [f64; 4] = std::array::from_fn(|j| desired[j] + noise.joint_angles_rad[j]);
-    let forward = config.initial_hip_velocity_m_s + noise.hip_velocity_m_s;
+    let forward = config.start.initial_hip_velocity_m_s + noise.hip_velocity_m_s;
 
     let p = &config.plant;
     let (hip, knee) = (angles[0], angles[1]);
@@ -127,7 +128,7 @@ pub fn standing_start_state(
     for (j, n) in noise.joint_angles_rad.iter().enumerate() {
         q[2 + j] += n;
     }
-    qd[0] = config.initial_hip_velocity_m_s + noise.hip_velocity_m_s;
+    qd[0] = config.start.initial_hip_velocity_m_s + noise.hip_velocity_m_s;
     plant.set_state(&q, &qd)?;
     q[1] -= plant
         .foot_height_m(Leg::Left)

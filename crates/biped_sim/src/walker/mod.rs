@@ -2,7 +2,8 @@
 //! trial around it (initial step, reward, fall and limits), so that the learner calls in once per
 //! half cycle.
 //!
-//! - [`WalkerConfig`]: every setting, by key (plant and state machine included).
+//! - [`WalkerConfig`]: every setting, by key, in groups declared once (plant and state
+//!   machine included).
 //! - [`TrialEngine`]: the trial around the controller for any plant, one reading per tick →
 //!   torques, and at a section, a fall or a limit the [`SectionResult`].
 //! - [`Walker`]: the Rapier plant stepping the engine; `reset(seed)` → the first section;
@@ -24,8 +25,9 @@ mod simulated;
 mod trace;
 
 pub use config::{
-    action_name, pattern_name, reward_name, ActionKind, ConfigEntry, ConfigValue, PatternSource,
-    RewardKind, WalkerConfig, MAX_PERIOD_S, MAX_TRIAL_STEPS, MAX_TRIAL_TICKS,
+    ActionKind, ConfigEntry, ConfigValue, ControllerSettings, LimitSettings, PatternSettings,
+    PatternSource, RewardKind, RewardSettings, StartSettings, WalkerConfig, FALL_HEIGHT_M,
+    MAX_PERIOD_S, MAX_TRIAL_STEPS, MAX_TRIAL_TICKS, PRESET_KEY, ROBOT_VIA_POINT_TOLERANCE_RAD,
 };
 pub use engine::{Elapsed, EngineStep, StepScore, TrialEngine, MAX_ACTION_RAD};
 pub use push::{HipPush, HipPushes, MAX_PUSHES};

@@ -17,11 +17,11 @@ impl RewardFunction {
     /// The reward function of `config`.
     pub fn new(config: &WalkerConfig) -> Self {
         Self {
-            kind: config.reward,
-            torque_cost_weight: config.torque_cost_weight,
-            velocity_weight: config.velocity_weight,
-            survival_reward: config.survival_reward,
-            fall_penalty: config.fall_penalty,
+            kind: config.reward.reward,
+            torque_cost_weight: config.reward.torque_cost_weight,
+            velocity_weight: config.reward.velocity_weight,
+            survival_reward: config.reward.survival_reward,
+            fall_penalty: config.reward.fall_penalty,
             timestep_s: config.plant.timestep_s,
         }
     }

@@ -107,7 +107,7 @@ impl Walker {
 
     /// Number of values `run_option` takes: 2 for `"hip_knee"`, 1 for `"knee"`.
     pub fn action_len(&self) -> usize {
-        self.config().action.len()
+        self.config().pattern.action.len()
     }
 
     /// Places the plant at the initial state of a trial reset with `seed` and returns it,
@@ -126,7 +126,7 @@ impl Walker {
         self.engine.prepare()?;
         let config = self.engine.config();
         let noise = InitialNoise::draw(config, seed);
-        if config.state_machine_steps == 0 {
+        if config.start.state_machine_steps == 0 {
             pattern_start_state(&mut self.plant, self.engine.controller(), config, &noise)
         } else {
             standing_start_state(&mut self.plant, config, &noise)

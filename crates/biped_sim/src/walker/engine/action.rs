@@ -1,6 +1,6 @@
 //! The action `u` of an option, checked and mapped onto the controller's via-point offsets.
 
-use crate::walker::config::{action_name, ActionKind};
+use crate::walker::config::ActionKind;
 use crate::{Action, Error, Result};
 
 /// Largest accepted magnitude of an action's offsets, rad: a quarter turn, 2.6 times the
@@ -20,7 +20,7 @@ pub(crate) fn parse(kind: ActionKind, u: &[f64]) -> Result<Action> {
         return Err(Error::invalid(
             "u",
             format!("{} values", u.len()),
-            &format!("{expected} value(s) for action {:?}", action_name(kind)),
+            &format!("{expected} value(s) for action {:?}", kind.name()),
         ));
     }
     if u.iter().any(|v| !v.is_finite() || v.abs() > MAX_ACTION_RAD) {

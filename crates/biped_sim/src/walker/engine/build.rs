@@ -6,7 +6,6 @@ use crate::controller::{ControllerParams, WalkingController};
 use crate::gait::Leg;
 use crate::oscillator::OscillatorParams;
 use crate::pattern::{JointKind, NominalPattern};
-use crate::pd::PdGains;
 use crate::state_machine::{record_gait, RecordingOptions};
 use crate::walker::config::{ActionKind, PatternSource, WalkerConfig};
 use crate::{Error, Result};
@@ -20,49 +19,42 @@ use crate::{Error, Result};
 /// configured action; [`Error::GaitFailed`] if the state machine cannot record its gait.
 pub(crate) fn walking_controller(config: &WalkerConfig) -> Result<WalkingController> {
     let pattern = nominal_pattern(config)?;
-    check_selection(&pattern, config.action)?;
+    check_selection(&pattern, config.pattern.action)?;
     let params = ControllerParams {
-        oscillator: OscillatorParams::from_period(config.period_s, config.phase_reset_rad),
-        pd: pd_gains(config),
-        initial_phase_rad: config.initial_phase_rad,
+        oscillator: OscillatorParams::from_period(
+            config.controller.period_s,
+            config.controller.phase_reset_rad,
+        ),
+        pd: config.controller.pd_gains(),
+        initial_phase_rad: config.start.initial_phase_rad,
         initial_stance: Leg::Left,
-        min_swing_s: config.min_swing_s,
+        min_swing_s: config.controller.min_swing_s,
     };
     WalkingController::new(pattern, params)
 }
 
-/// The configured PD gains.
-fn pd_gains(config: &WalkerConfig) -> PdGains {
-    PdGains {
-        position_gain_n_m_per_rad: config.position_gain,
-        stance_knee_position_gain_n_m_per_rad: config.stance_knee_position_gain,
-        velocity_gain_n_m_s_per_rad: config.velocity_gain,
-        torque_limit_n_m: (config.torque_limit_n_m > 0.0).then_some(config.torque_limit_n_m),
-    }
-}
-
 /// The nominal pattern of `config`.
 fn nominal_pattern(config: &WalkerConfig) -> Result<NominalPattern> {
-    match config.pattern {
+    match config.pattern.pattern {
         PatternSource::Human => {
             let options = crate::pattern::CsvOptions {
-                tolerance_rad: config.via_point_tolerance_rad,
-                ..crate::pattern::CsvOptions::human(config.human_scale)
+                tolerance_rad: config.pattern.via_point_tolerance_rad,
+                ..crate::pattern::CsvOptions::human(config.pattern.human_scale)
             };
             NominalPattern::from_csv_str(crate::pattern::HUMAN_GAIT_CSV, &options)
         }
         PatternSource::StateMachine => {
             let options = RecordingOptions {
-                initial_hip_velocity_m_s: config.initial_hip_velocity_m_s,
+                initial_hip_velocity_m_s: config.start.initial_hip_velocity_m_s,
                 ..RecordingOptions::default()
             };
             record_gait(
                 &config.plant,
                 &config.state_machine,
                 &options,
-                config.fall_height_m,
+                config.limits.fall_height_m,
             )?
-            .pattern(config.via_point_tolerance_rad)
+            .pattern(config.pattern.via_point_tolerance_rad)
         }
     }
 }

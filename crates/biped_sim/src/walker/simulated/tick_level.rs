@@ -125,7 +125,7 @@ impl Walker {
     /// [`Error::InvalidParameter`] for `reward = "survival"`, which pays per half cycle and so
     /// needs the walking controller's sections; plant errors.
     pub fn reset_ticks(&mut self, seed: u64) -> Result<TickResult> {
-        if self.config().reward == RewardKind::Survival {
+        if self.config().reward.reward == RewardKind::Survival {
             return Err(Error::invalid(
                 "reward",
                 "\"survival\"",
@@ -135,7 +135,7 @@ impl Walker {
         }
         self.start_state(seed)?;
         self.status = Status::Ticking;
-        let ret = OptionReturn::new(self.config().discount_per_step);
+        let ret = OptionReturn::new(self.config().reward.discount_per_step);
         Ok(self.tick_result(&ret, 0, [0.0; JOINT_COUNT], false, false))
     }
 
@@ -162,8 +162,8 @@ impl Walker {
             }
         }
         self.status = Status::Over("the last ticks failed".to_owned());
-        let limit = self.config().torque_limit_n_m;
-        let mut ret = OptionReturn::new(self.config().discount_per_step);
+        let limit = self.config().controller.torque_limit_n_m;
+        let mut ret = OptionReturn::new(self.config().reward.discount_per_step);
         let mut applied = [0.0; JOINT_COUNT];
         let start_ticks = self.ticks;
         for _ in 0..ticks {

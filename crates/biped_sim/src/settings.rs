@@ -1,0 +1,347 @@
+//! Settings declared once: the [`settings!`](crate::settings) macro turns one declaration per
+//! field (name, type, default, unit, range, doc) into the struct, its [`Default`], the table of
+//! [`SettingEntry`]s (the documentation Python shows), `set` by key and the per-field range
+//! check. The plant's [`BipedParams`](crate::plant::BipedParams), the state machine's parameters
+//! and every group of the walker's configuration are declared with it, so a setting's key, its
+//! default and its accepted range are written in one place.
+//!
+//! Cross-field checks (a debounce shorter than half the period, a trial of bounded length) stay
+//! hand-written next to the struct they concern, run after the per-field ones.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use crate::{Error, Result};
+
+/// A setting's value: a number or a name (for the kinds, e.g. the reward).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ConfigValue {
+    /// A number in the entry's unit.
+    Number(f64),
+    /// A name, for the kinds ([`PatternSource`](crate::walker::PatternSource), ...).
+    Text(String),
+}
+
+impl ConfigValue {
+    /// The number, or `None` for a name.
+    pub fn as_number(&self) -> Option<f64> {
+        match self {
+            ConfigValue::Number(value) => Some(*value),
+            ConfigValue::Text(_) => None,
+        }
+    }
+}
+
+impl From<f64> for ConfigValue {
+    fn from(value: f64) -> Self {
+        ConfigValue::Number(value)
+    }
+}
+
+impl From<&str> for ConfigValue {
+    fn from(name: &str) -> Self {
+        ConfigValue::Text(name.to_owned())
+    }
+}
+
+impl std::fmt::Display for ConfigValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ConfigValue::Number(value) => write!(f, "{value}"),
+            ConfigValue::Text(name) => write!(f, "{name:?}"),
+        }
+    }
+}
+
+/// The accepted values of a numeric setting (names are checked when parsed).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Range {
+    /// Any finite number.
+    Finite,
+    /// `v > low`.
+    Above(f64),
+    /// `v >= low`.
+    AtLeast(f64),
+    /// `v < high`.
+    Below(f64),
+    /// `low < v <= high`.
+    AboveUpTo(f64, f64),
+    /// `low <= v < high`.
+    FromBelow(f64, f64),
+    /// `low <= v <= high`.
+    Closed(f64, f64),
+}
+
+impl Range {
+    /// Whether `value` is finite and in the range.
+    pub fn contains(self, value: f64) -> bool {
+        value.is_finite()
+            && match self {
+                Range::Finite => true,
+                Range::Above(low) => value > low,
+                Range::AtLeast(low) => value >= low,
+                Range::Below(high) => value < high,
+                Range::AboveUpTo(low, high) => low < value && value <= high,
+                Range::FromBelow(low, high) => (low..high).contains(&value),
+                Range::Closed(low, high) => (low..=high).contains(&value),
+            }
+    }
+
+    /// What the range accepts, in words, with `unit` (e.g. "a finite number in [0, π) rad").
+    pub fn expected(self, unit: &str) -> String {
+        let (a, b) = match self {
+            Range::Finite => ("a finite number".to_owned(), String::new()),
+            Range::Above(low) => (format!("a finite number > {}", show(low)), String::new()),
+            Range::AtLeast(low) => (format!("a finite number >= {}", show(low)), String::new()),
+            Range::Below(high) => (format!("a finite number < {}", show(high)), String::new()),
+            Range::AboveUpTo(low, high) => interval("(", low, high, "]"),
+            Range::FromBelow(low, high) => interval("[", low, high, ")"),
+            Range::Closed(low, high) => interval("[", low, high, "]"),
+        };
+        match unit {
+            "" | "1" => format!("{a}{b}"),
+            unit => format!("{a}{b} {unit}"),
+        }
+    }
+}
+
+fn interval(open: &str, low: f64, high: f64, close: &str) -> (String, String) {
+    (
+        format!("a number in {open}{}, ", show(low)),
+        format!("{}{close}", show(high)),
+    )
+}
+
+/// A bound as written in the docs (π and π/2 by name).
+fn show(bound: f64) -> String {
+    if bound == PI {
+        "π".to_owned()
+    } else if bound == FRAC_PI_2 {
+        "π/2".to_owned()
+    } else {
+        format!("{bound}")
+    }
+}
+
+/// One documented setting, as listed by a declared struct's `entries()`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SettingEntry {
+    /// The key, equal to the field name (e.g. `"foot_radius_m"`).
+    pub key: &'static str,
+    /// The value in use, in `unit`.
+    pub value: ConfigValue,
+    /// SI unit (`"kg"`, `"m"`, `"kg*m^2"`), `"1"` for counts and ratios, `""` for names.
+    pub unit: &'static str,
+    /// The accepted values.
+    pub range: Range,
+    /// What the value means and why it has its default.
+    pub doc: &'static str,
+}
+
+/// A type a setting may have: converted to and from a [`ConfigValue`].
+pub trait SettingValue: Sized + Copy {
+    /// The value as a [`ConfigValue`].
+    fn to_value(self) -> ConfigValue;
+
+    /// The value of `key` from `value`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming `key` for a value of the wrong type or not
+    /// representable (a fractional count).
+    fn from_value(key: &str, value: &ConfigValue) -> Result<Self>;
+}
+
+impl SettingValue for f64 {
+    fn to_value(self) -> ConfigValue {
+        ConfigValue::Number(self)
+    }
+
+    fn from_value(key: &str, value: &ConfigValue) -> Result<Self> {
+        value
+            .as_number()
+            .ok_or_else(|| Error::invalid(key, value, "a number"))
+    }
+}
+
+/// Largest count a `u32` setting accepts when set (its range may be narrower).
+const MAX_COUNT: f64 = 1.0e6;
+
+impl SettingValue for u32 {
+    fn to_value(self) -> ConfigValue {
+        ConfigValue::Number(f64::from(self))
+    }
+
+    fn from_value(key: &str, value: &ConfigValue) -> Result<Self> {
+        let number = f64::from_value(key, value)?;
+        if number.fract() == 0.0 && (0.0..=MAX_COUNT).contains(&number) {
+            // Whole and in range, so the conversion is exact.
+            Ok(number as u32)
+        } else {
+            Err(Error::invalid(
+                key,
+                number,
+                "a whole number from 0 to 1000000",
+            ))
+        }
+    }
+}
+
+/// Declares a settings struct once. Each field is written as
+///
+/// ```text
+/// /// Doc (the first line of the table entry, and the field's rustdoc).
+/// key_with_unit: f64 = default_expr, unit "m", range Range::Above(0.0);
+/// ```
+///
+/// and optionally, after the settings, `fixed { /// doc  name: Type = default; }` for fields
+/// that are not keys. Generates the struct, `Default`, `entries()`, `set(key, value)` and
+/// `check_ranges()` (every numeric value finite and in its range, naming the first that is not).
+macro_rules! settings {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident {
+            $(
+                $(#[doc = $doc:literal])+
+                $field:ident : $ty:ty = $default:expr, unit $unit:literal, range $range:expr;
+            )+
+        }
+        $(fixed {
+            $( $(#[doc = $fdoc:literal])+ $fixed:ident : $fty:ty = $fdefault:expr; )+
+        })?
+    ) => {
+        $(#[$meta])*
+        pub struct $name {
+            $( $(#[doc = $doc])+ pub $field: $ty, )+
+            $($( $(#[doc = $fdoc])+ pub $fixed: $fty, )+)?
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                Self {
+                    $( $field: $default, )+
+                    $($( $fixed: $fdefault, )+)?
+                }
+            }
+        }
+
+        impl $name {
+            /// The keys, in declaration order.
+            pub const KEYS: &'static [&'static str] = &[$( stringify!($field) ),+];
+
+            /// Every setting as a documented [`SettingEntry`](crate::settings::SettingEntry), in
+            /// declaration order.
+            pub fn entries(&self) -> Vec<$crate::settings::SettingEntry> {
+                vec![$( $crate::settings::SettingEntry {
+                    key: stringify!($field),
+                    value: $crate::settings::SettingValue::to_value(self.$field),
+                    unit: $unit,
+                    range: $range,
+                    doc: concat!($($doc),+).trim_ascii(),
+                }, )+]
+            }
+
+            /// Whether `key` names one of these settings.
+            pub fn has_key(key: &str) -> bool {
+                Self::KEYS.contains(&key)
+            }
+
+            /// Sets the setting named `key` without validating the whole set (validate after
+            /// the last change).
+            ///
+            /// # Errors
+            /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) naming `key` if no
+            /// setting has that name or the value has the wrong type.
+            pub fn set(
+                &mut self,
+                key: &str,
+                value: impl Into<$crate::settings::ConfigValue>,
+            ) -> $crate::Result<()> {
+                let value = value.into();
+                match key {
+                    $( stringify!($field) => {
+                        self.$field = $crate::settings::SettingValue::from_value(key, &value)?;
+                    } )+
+                    _ => return Err($crate::Error::invalid(
+                        stringify!($name),
+                        format!("unknown key {key:?}"),
+                        &format!("one of {:?}", Self::KEYS),
+                    )),
+                }
+                Ok(())
+            }
+
+            /// Checks every numeric setting against its declared range, naming the first one
+            /// outside it.
+            ///
+            /// # Errors
+            /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) with the key, the
+            /// value and the accepted range.
+            pub fn check_ranges(&self) -> $crate::Result<()> {
+                for entry in self.entries() {
+                    if let Some(value) = entry.value.as_number() {
+                        if !entry.range.contains(value) {
+                            return Err($crate::Error::invalid(
+                                entry.key,
+                                value,
+                                &entry.range.expected(entry.unit),
+                            ));
+                        }
+                    }
+                }
+                Ok(())
+            }
+        }
+    };
+}
+
+/// Declares a kind once: an enum whose variants each have one name, with
+/// [`SettingValue`](crate::settings::SettingValue) (parsed from and shown as that name) and
+/// `name()`.
+macro_rules! named_kind {
+    (
+        $(#[$meta:meta])*
+        pub enum $name:ident {
+            $( $(#[doc = $doc:literal])+ $variant:ident = $text:literal, )+
+        }
+    ) => {
+        $(#[$meta])*
+        pub enum $name {
+            $( $(#[doc = $doc])+ $variant, )+
+        }
+
+        impl $name {
+            /// The kind's name, as in TOML and Python.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $( $name::$variant => $text, )+
+                }
+            }
+        }
+
+        impl $crate::settings::SettingValue for $name {
+            fn to_value(self) -> $crate::settings::ConfigValue {
+                $crate::settings::ConfigValue::Text(self.name().to_owned())
+            }
+
+            fn from_value(
+                key: &str,
+                value: &$crate::settings::ConfigValue,
+            ) -> $crate::Result<Self> {
+                match value {
+                    $( $crate::settings::ConfigValue::Text(name) if name == $text => {
+                        Ok($name::$variant)
+                    } )+
+                    $crate::settings::ConfigValue::Text(_) => Err($crate::Error::invalid(
+                        key,
+                        value,
+                        &[$( concat!("\"", $text, "\"") ),+].join(" or "),
+                    )),
+                    $crate::settings::ConfigValue::Number(_) => {
+                        Err($crate::Error::invalid(key, value, "a name (a string)"))
+                    }
+                }
+            }
+        }
+    };
+}
+
+pub(crate) use {named_kind, settings};
