@@ -67,8 +67,9 @@ impl ControllerParams {
     pub fn validate(&self) -> Result<()> {
         self.oscillator.validate()?;
         self.pd.validate()?;
-        check_phase(self.initial_phase_rad)
-            .map_err(|_| Error::invalid("initial_phase", self.initial_phase_rad, "[0, 2π) rad"))?;
+        check_phase(self.initial_phase_rad).map_err(|_| {
+            Error::invalid("initial_phase_rad", self.initial_phase_rad, "[0, 2π) rad")
+        })?;
         let half_period_s = PI / self.oscillator.frequency_rad_s;
         if !(0.0..half_period_s).contains(&self.min_swing_s) {
             return Err(Error::invalid(

@@ -43,6 +43,24 @@ impl OscillatorParams {
         }
     }
 
+    /// ω = 2π / `period_s` and the given φ_reset (rad), validated.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a period that is not finite and > 0 (named `period_s`)
+    /// or a φ_reset outside [0, π).
+    pub fn checked_from_period(period_s: f64, phase_reset_rad: f64) -> Result<Self> {
+        if !(period_s.is_finite() && period_s > 0.0) {
+            return Err(Error::invalid(
+                "period_s",
+                period_s,
+                "a finite gait period > 0 s",
+            ));
+        }
+        let params = Self::from_period(period_s, phase_reset_rad);
+        params.validate()?;
+        Ok(params)
+    }
+
     /// Checks ω > 0 and φ_reset ∈ [0, π), both finite.
     pub fn validate(&self) -> Result<()> {
         if !(self.frequency_rad_s.is_finite() && self.frequency_rad_s > 0.0) {

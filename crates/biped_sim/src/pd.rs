@@ -45,7 +45,7 @@ impl PdGains {
         if let Some(limit) = self.torque_limit_n_m {
             if !(limit.is_finite() && limit > 0.0) {
                 return Err(Error::invalid(
-                    "torque_limit",
+                    "torque_limit_n_m",
                     limit,
                     "a finite limit > 0 N·m, or none",
                 ));

@@ -269,6 +269,37 @@ macro_rules! settings {
                 Ok(())
             }
 
+            /// A copy with every `(key, value)` of `overrides` set, not yet validated; unknown
+            /// keys are reported together, sorted, and leave nothing changed.
+            ///
+            /// # Errors
+            /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) naming the unknown
+            /// keys, or the first value of the wrong type.
+            pub fn with_values<'a, V: Into<$crate::settings::ConfigValue>>(
+                &self,
+                overrides: impl IntoIterator<Item = (&'a str, V)>,
+            ) -> $crate::Result<Self> {
+                let overrides: Vec<(&str, V)> = overrides.into_iter().collect();
+                let mut unknown: Vec<&str> = overrides
+                    .iter()
+                    .map(|(key, _)| *key)
+                    .filter(|key| !Self::has_key(key))
+                    .collect();
+                if !unknown.is_empty() {
+                    unknown.sort_unstable();
+                    return Err($crate::Error::invalid(
+                        stringify!($name),
+                        format!("unknown keys {unknown:?}"),
+                        &format!("keys among {:?}", Self::KEYS),
+                    ));
+                }
+                let mut copy = *self;
+                for (key, value) in overrides {
+                    copy.set(key, value)?;
+                }
+                Ok(copy)
+            }
+
             /// Checks every numeric setting against its declared range, naming the first one
             /// outside it.
             ///

@@ -302,7 +302,7 @@ fn parameters_are_validated_at_construction() {
     assert_eq!(name(p), "stance_knee_position_gain");
     let mut p = ControllerParams::simulation();
     p.pd.torque_limit_n_m = Some(0.0);
-    assert_eq!(name(p), "torque_limit");
+    assert_eq!(name(p), "torque_limit_n_m");
     let mut p = ControllerParams::simulation();
     p.oscillator.phase_reset_rad = PI;
     assert_eq!(name(p), "phase_reset_rad");
@@ -311,7 +311,7 @@ fn parameters_are_validated_at_construction() {
     assert_eq!(name(p), "frequency_rad_s");
     let mut p = ControllerParams::simulation();
     p.initial_phase_rad = -0.1;
-    assert_eq!(name(p), "initial_phase");
+    assert_eq!(name(p), "initial_phase_rad");
     for bad in [-0.01, 0.45, f64::NAN] {
         let mut p = ControllerParams::simulation();
         p.min_swing_s = bad;

@@ -2,12 +2,15 @@
 //! from a 1 kHz Python loop (fixed-size inputs are read straight from sequences, no numpy
 //! conversion on the fast path).
 
+use biped_sim::walker::ControllerSettings;
 use biped_sim::{
     Action, ControllerParams, Leg, OscillatorParams, PdGains, SensorReading,
     WalkingController as CoreController,
 };
 use numpy::PyArray1;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::convert::to_array;
 use crate::convert::{derivative_order, Real};
@@ -17,13 +20,16 @@ use crate::pattern::{desired_array, NominalPattern};
 /// The plant-agnostic walking controller: phase oscillator with touchdown reset, the
 /// (modulated) nominal pattern and the PD servo of eq. 11, τ = k (θ_d − θ) − b θ̇.
 ///
-/// ``period`` T in s (ω = 2π/T), ``reset_phase`` φ_reset in rad (set at left touchdown,
-/// π + φ_reset at right touchdown), gains in N·m/rad (``stance_knee_position_gain`` for the
-/// stance leg's knee) and N·m·s/rad, ``torque_limit`` in N·m or None, the state after
-/// ``reset()``: ``initial_phase`` (default φ_reset) and ``initial_stance``; ``min_swing`` in s,
-/// in [0, T/2): the touchdown debounce (a swing-foot contact earlier than this after the last
-/// touchdown is a bounce or scuff and is ignored; 0 counts every rising edge). ``pattern``
-/// defaults to ``NominalPattern.human()``.
+/// The arguments are named as the walker's keys: ``period_s`` T (ω = 2π/T), ``phase_reset_rad``
+/// φ_reset (set at left touchdown, π + φ_reset at right touchdown), gains in N·m/rad
+/// (``stance_knee_position_gain`` for the stance leg's knee) and N·m·s/rad, ``torque_limit_n_m``
+/// or None for none, the state after ``reset()``: ``initial_phase_rad`` (default φ_reset) and
+/// ``initial_stance``; ``min_swing_s`` in [0, T/2): the touchdown debounce (a swing-foot
+/// contact earlier than this after the last touchdown is a bounce or scuff and is ignored; 0
+/// counts every rising edge). An argument left None takes the walker's default
+/// (``Walker.default_config()``); ``pattern`` defaults to ``NominalPattern.human()``. The old
+/// names (``period``, ``reset_phase``, ``torque_limit``, ``initial_phase``, ``min_swing``) raise
+/// ValueError naming the new one.
 ///
 /// Per control tick call ``tick(...)``; when ``section_crossed`` is not None after it, observe
 /// the state and call ``set_action(hip, knee)`` before the next tick.
@@ -106,48 +112,72 @@ pub(crate) fn sensor_reading(
     })
 }
 
+/// The keyword arguments of `WalkingController` renamed to the walker keys' names, `(old, new)`.
+const RENAMED_ARGUMENTS: [(&str, &str); 5] = [
+    ("period", "period_s"),
+    ("reset_phase", "phase_reset_rad"),
+    ("torque_limit", "torque_limit_n_m"),
+    ("initial_phase", "initial_phase_rad"),
+    ("min_swing", "min_swing_s"),
+];
+
+/// Refuses the keyword arguments `WalkingController` does not take, naming the new name of a
+/// renamed one.
+fn refuse_unknown(renamed: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+    let Some((key, _)) = renamed.and_then(|kwargs| kwargs.iter().next()) else {
+        return Ok(());
+    };
+    let key = key.str()?.to_string();
+    match RENAMED_ARGUMENTS.iter().find(|(old, _)| *old == key) {
+        Some((old, new)) => Err(PyValueError::new_err(format!(
+            "WalkingController argument '{old}' was renamed to '{new}' (the walker key's name)"
+        ))),
+        None => Err(PyTypeError::new_err(format!(
+            "WalkingController() got an unexpected keyword argument '{key}'"
+        ))),
+    }
+}
+
 #[pymethods]
 impl WalkingController {
     #[new]
-    #[pyo3(signature = (pattern=None, *, period=Real(0.9), reset_phase=Real(0.7), position_gain=Real(4.0), stance_knee_position_gain=Real(9.0), velocity_gain=Real(0.1), torque_limit=None, initial_phase=None, initial_stance="left", min_swing=Real(0.15)), text_signature = "(pattern=None, *, period=0.9, reset_phase=0.7, position_gain=4.0, stance_knee_position_gain=9.0, velocity_gain=0.1, torque_limit=None, initial_phase=None, initial_stance='left', min_swing=0.15)")]
+    #[pyo3(signature = (pattern=None, *, period_s=None, phase_reset_rad=None, position_gain=None, stance_knee_position_gain=None, velocity_gain=None, torque_limit_n_m=None, initial_phase_rad=None, initial_stance="left", min_swing_s=None, **renamed), text_signature = "(pattern=None, *, period_s=None, phase_reset_rad=None, position_gain=None, stance_knee_position_gain=None, velocity_gain=None, torque_limit_n_m=None, initial_phase_rad=None, initial_stance='left', min_swing_s=None)")]
     #[allow(clippy::too_many_arguments)] // mirrors the Python keyword arguments
     fn new(
         pattern: Option<&NominalPattern>,
-        period: Real,
-        reset_phase: Real,
-        position_gain: Real,
-        stance_knee_position_gain: Real,
-        velocity_gain: Real,
-        torque_limit: Option<Real>,
-        initial_phase: Option<Real>,
+        period_s: Option<Real>,
+        phase_reset_rad: Option<Real>,
+        position_gain: Option<Real>,
+        stance_knee_position_gain: Option<Real>,
+        velocity_gain: Option<Real>,
+        torque_limit_n_m: Option<Real>,
+        initial_phase_rad: Option<Real>,
         initial_stance: &str,
-        min_swing: Real,
+        min_swing_s: Option<Real>,
+        renamed: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let period = period.0;
-        let reset_phase = reset_phase.0;
-        let position_gain = position_gain.0;
-        let stance_knee_position_gain = stance_knee_position_gain.0;
-        let velocity_gain = velocity_gain.0;
-        let min_swing = min_swing.0;
-        let torque_limit = torque_limit.map(|v| v.0);
-        let initial_phase = initial_phase.map(|v| v.0);
-        if !(period.is_finite() && period > 0.0) {
-            return Err(invalid("period", period, "a finite gait period > 0 s"));
-        }
-        if !(min_swing.is_finite() && min_swing >= 0.0) {
-            return Err(invalid("min_swing", min_swing, "a finite time >= 0 s"));
-        }
+        refuse_unknown(renamed)?;
+        let defaults = ControllerSettings::default();
+        let or = |value: Option<Real>, default: f64| value.map_or(default, |v| v.0);
+        let phase_reset_rad = or(phase_reset_rad, defaults.phase_reset_rad);
         let params = ControllerParams {
-            oscillator: OscillatorParams::from_period(period, reset_phase),
+            oscillator: OscillatorParams::checked_from_period(
+                or(period_s, defaults.period_s),
+                phase_reset_rad,
+            )
+            .map_err(py_err)?,
             pd: PdGains {
-                position_gain_n_m_per_rad: position_gain,
-                stance_knee_position_gain_n_m_per_rad: stance_knee_position_gain,
-                velocity_gain_n_m_s_per_rad: velocity_gain,
-                torque_limit_n_m: torque_limit,
+                torque_limit_n_m: torque_limit_n_m.map(|v| v.0),
+                position_gain_n_m_per_rad: or(position_gain, defaults.position_gain),
+                stance_knee_position_gain_n_m_per_rad: or(
+                    stance_knee_position_gain,
+                    defaults.stance_knee_position_gain,
+                ),
+                velocity_gain_n_m_s_per_rad: or(velocity_gain, defaults.velocity_gain),
             },
-            initial_phase_rad: initial_phase.unwrap_or(reset_phase),
+            initial_phase_rad: or(initial_phase_rad, phase_reset_rad),
             initial_stance: leg(initial_stance, "initial_stance")?,
-            min_swing_s: min_swing,
+            min_swing_s: or(min_swing_s, defaults.min_swing_s),
         };
         let pattern = match pattern {
             Some(p) => p.inner.clone(),
@@ -243,7 +273,7 @@ impl WalkingController {
 
     /// φ_reset, rad: the phase set at a left touchdown (π + φ_reset at a right one).
     #[getter]
-    fn reset_phase(&self) -> f64 {
+    fn phase_reset_rad(&self) -> f64 {
         self.inner.params().oscillator.phase_reset_rad
     }
 

@@ -10,6 +10,9 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::PyBool;
 
+use biped_sim::settings::{ConfigValue, SettingEntry};
+use pyo3::types::PyDict;
+
 use crate::errors::invalid;
 
 /// A dense float64 array copied out of Python, row-major.
@@ -155,4 +158,19 @@ pub(crate) fn per_joint(
             "a number or shape (4,) in [hip_L, knee_L, hip_R, knee_R] order",
         )),
     }
+}
+
+/// `{key: value}` of a core struct's settings (numbers as float, names as str).
+pub(crate) fn settings_dict(
+    py: Python<'_>,
+    entries: impl IntoIterator<Item = SettingEntry>,
+) -> PyResult<Bound<'_, PyDict>> {
+    let dict = PyDict::new(py);
+    for entry in entries {
+        match entry.value {
+            ConfigValue::Number(value) => dict.set_item(entry.key, value)?,
+            ConfigValue::Text(name) => dict.set_item(entry.key, name)?,
+        }
+    }
+    Ok(dict)
 }

@@ -34,11 +34,15 @@ pub(crate) struct TrialEngine {
 
 #[pymethods]
 impl TrialEngine {
-    /// `TrialEngine(config=None, *, preset="simulation")`: the walker preset with `config`
+    /// `TrialEngine(config=None, *, preset=None)`: the walker preset with `config`
     /// overriding any of its keys, as `pmrl.Walker` (the same controller, reward and limits).
     #[new]
-    #[pyo3(signature = (config=None, *, preset="simulation"))]
-    fn new(py: Python<'_>, config: Option<&Bound<'_, PyDict>>, preset: &str) -> PyResult<Self> {
+    #[pyo3(signature = (config=None, *, preset=None))]
+    fn new(
+        py: Python<'_>,
+        config: Option<&Bound<'_, PyDict>>,
+        preset: Option<&str>,
+    ) -> PyResult<Self> {
         let config = config_from(preset, config)?;
         let inner = py.detach(|| CoreEngine::new(config)).map_err(py_err)?;
         Ok(Self {
@@ -62,7 +66,7 @@ impl TrialEngine {
     /// Number of values of `u`: 2 for action "hip_knee", 1 for "knee".
     #[getter]
     fn action_size(&self) -> usize {
-        self.inner.config().action.len()
+        self.inner.config().pattern.action.len()
     }
 
     /// Control ticks since `begin`.

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::controller::leg;
-use crate::convert::{per_joint, to_array, Real};
+use crate::convert::{per_joint, settings_dict, to_array, Real};
 use crate::errors::{invalid, py_err};
 use crate::signals::detach_interruptible;
 
@@ -24,30 +24,12 @@ pub(crate) struct BipedSim {
     plant: BipedPlant,
 }
 
-/// Applies a dict of overrides to the defaults; unknown keys are reported together, sorted.
+/// The defaults with a dict of overrides applied (unknown keys reported together by the core).
 fn params_from(overrides: Option<HashMap<String, Real>>) -> PyResult<BipedParams> {
-    let mut params = BipedParams::default();
-    let Some(overrides) = overrides else {
-        return Ok(params);
-    };
-    let known: Vec<&str> = params.entries().iter().map(|e| e.key).collect();
-    let mut unknown: Vec<&str> = overrides
-        .keys()
-        .map(String::as_str)
-        .filter(|k| !known.contains(k))
-        .collect();
-    if !unknown.is_empty() {
-        unknown.sort_unstable();
-        return Err(invalid(
-            "params",
-            format!("unknown keys {unknown:?}"),
-            &format!("keys among {known:?}"),
-        ));
-    }
-    for (key, value) in &overrides {
-        params.set(key, value.0).map_err(py_err)?;
-    }
-    Ok(params)
+    let overrides = overrides.unwrap_or_default();
+    BipedParams::default()
+        .with_values(overrides.iter().map(|(key, value)| (key.as_str(), value.0)))
+        .map_err(py_err)
 }
 
 /// A fixed-length float vector from any array-like, with a `ValueError` naming `name`.
@@ -79,11 +61,7 @@ impl BipedSim {
     /// Every physical value in use, SI units (see `param_info` for units and reasons).
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let dict = PyDict::new(py);
-        for entry in self.plant.params().entries() {
-            dict.set_item(entry.key, entry.value)?;
-        }
-        Ok(dict)
+        settings_dict(py, self.plant.params().entries())
     }
 
     /// `{key: (unit, doc)}` for every parameter.

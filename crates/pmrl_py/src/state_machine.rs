@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::controller::{leg, leg_name, sensor_reading, to_numpy};
-use crate::convert::Real;
+use crate::convert::{settings_dict, Real};
 use crate::errors::{invalid, py_err};
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -36,10 +36,10 @@ impl StateMachineController {
     #[pyo3(signature = (params=None, *, stance="left", time=Real(0.0)), text_signature = "(params=None, *, stance='left', time=0.0)")]
     fn new(params: Option<HashMap<String, Real>>, stance: &str, time: Real) -> PyResult<Self> {
         let time = time.0;
-        let mut values = StateMachineParams::default();
-        for (key, value) in params.unwrap_or_default() {
-            values.set(&key, value.0).map_err(py_err)?;
-        }
+        let params = params.unwrap_or_default();
+        let values = StateMachineParams::default()
+            .with_values(params.iter().map(|(key, value)| (key.as_str(), value.0)))
+            .map_err(py_err)?;
         if !time.is_finite() {
             return Err(invalid("time", time, "a finite time in s"));
         }
@@ -50,11 +50,7 @@ impl StateMachineController {
     /// The default parameters, ``{key: value}`` (rad, s).
     #[staticmethod]
     fn default_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-        let dict = PyDict::new(py);
-        for (key, value, _, _) in StateMachineParams::default().entries() {
-            dict.set_item(key, value)?;
-        }
-        Ok(dict)
+        settings_dict(py, StateMachineParams::default().entries())
     }
 
     /// One control tick on a sensor reading (the arguments of ``WalkingController.tick``
@@ -106,10 +102,6 @@ impl StateMachineController {
     /// The parameters in use, ``{key: value}`` (rad, s).
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let dict = PyDict::new(py);
-        for (key, value, _, _) in self.inner.params().entries() {
-            dict.set_item(key, value)?;
-        }
-        Ok(dict)
+        settings_dict(py, self.inner.params().entries())
     }
 }

@@ -26,11 +26,15 @@ pub(crate) struct TickWalker {
 
 #[pymethods]
 impl TickWalker {
-    /// `TickWalker(config=None, *, preset="simulation")`: the walker preset with `config`
+    /// `TickWalker(config=None, *, preset=None)`: the walker preset with `config`
     /// overriding any of its keys, as `pmrl.Walker`. Needs `reward = "velocity_cost"`.
     #[new]
-    #[pyo3(signature = (config=None, *, preset="simulation"))]
-    fn new(py: Python<'_>, config: Option<&Bound<'_, PyDict>>, preset: &str) -> PyResult<Self> {
+    #[pyo3(signature = (config=None, *, preset=None))]
+    fn new(
+        py: Python<'_>,
+        config: Option<&Bound<'_, PyDict>>,
+        preset: Option<&str>,
+    ) -> PyResult<Self> {
         let config = config_from(preset, config)?;
         let inner = py.detach(|| CoreWalker::new(config)).map_err(py_err)?;
         Ok(Self { inner })

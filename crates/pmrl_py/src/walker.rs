@@ -6,13 +6,14 @@ use biped_sim::plant::BipedParams;
 use biped_sim::state_machine::{record_gait, RecordingOptions, StateMachineParams};
 use biped_sim::walker::{
     ConfigValue, SectionResult as CoreResult, Trace, Walker as CoreWalker, WalkerConfig,
+    FALL_HEIGHT_M,
 };
 use biped_sim::Leg;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::convert::{index, to_array, Real};
+use crate::convert::{index, settings_dict, to_array, Real};
 use crate::errors::{invalid, py_err};
 use crate::signals::detach_interruptible;
 
@@ -42,17 +43,15 @@ fn config_value(key: &str, value: &Bound<'_, PyAny>) -> PyResult<ConfigValue> {
         .map_err(|_| invalid(key, value, "a number or a name (str)"))
 }
 
-/// The configuration of `preset` with the overrides of `overrides` (unknown keys named).
+/// The configuration a walker table describes: the preset it names (key `"preset"`) or
+/// `preset` (default: the simulation), with its other keys overriding that preset's (unknown
+/// keys named; checked in the core).
 pub(crate) fn config_from(
-    preset: &str,
-    overrides: Option<&Bound<'_, PyDict>>,
+    preset: Option<&str>,
+    table: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<WalkerConfig> {
-    let base = WalkerConfig::preset(preset).map_err(py_err)?;
-    let Some(overrides) = overrides else {
-        return Ok(base);
-    };
-    let mut pairs: Vec<(String, ConfigValue)> = Vec::with_capacity(overrides.len());
-    for (key, value) in overrides.iter() {
+    let mut pairs: Vec<(String, ConfigValue)> = Vec::new();
+    for (key, value) in table.into_iter().flat_map(|table| table.iter()) {
         let key: String = key.extract().map_err(|_| {
             invalid(
                 "config",
@@ -63,7 +62,7 @@ pub(crate) fn config_from(
         let value = config_value(&key, &value)?;
         pairs.push((key, value));
     }
-    base.with_overrides(pairs.iter().map(|(k, v)| (k.as_str(), v.clone())))
+    WalkerConfig::from_table(preset, pairs.iter().map(|(k, v)| (k.as_str(), v.clone())))
         .map_err(py_err)
 }
 
@@ -91,12 +90,16 @@ pub(crate) struct Walker {
 
 #[pymethods]
 impl Walker {
-    /// `Walker(config=None, *, preset="simulation")`: the preset ("simulation" or "robot") with
-    /// `config` overriding any of its keys (see `Walker.config_info()`; unknown keys raise
-    /// ValueError naming them).
+    /// `Walker(config=None, *, preset=None)`: the preset ("simulation" or "robot"; or the one
+    /// `config` names under "preset"; default "simulation") with `config` overriding any of its
+    /// keys (see `Walker.config_info()`; unknown keys raise ValueError naming them).
     #[new]
-    #[pyo3(signature = (config=None, *, preset="simulation"))]
-    fn new(py: Python<'_>, config: Option<&Bound<'_, PyDict>>, preset: &str) -> PyResult<Self> {
+    #[pyo3(signature = (config=None, *, preset=None))]
+    fn new(
+        py: Python<'_>,
+        config: Option<&Bound<'_, PyDict>>,
+        preset: Option<&str>,
+    ) -> PyResult<Self> {
         let config = config_from(preset, config)?;
         let inner = py.detach(|| CoreWalker::new(config)).map_err(py_err)?;
         Ok(Self { inner })
@@ -128,11 +131,7 @@ impl Walker {
     /// Every physical value of the simulated robot in use, SI units (as `BipedSim.params`).
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let dict = PyDict::new(py);
-        for entry in self.inner.config().plant.entries() {
-            dict.set_item(entry.key, entry.value)?;
-        }
-        Ok(dict)
+        settings_dict(py, self.inner.config().plant.entries())
     }
 
     /// Number of values of `u`: 2 for action "hip_knee", 1 for "knee".
@@ -460,41 +459,45 @@ impl WalkerTrace {
 
 /// Records the state machine's gait: from the plant's standing state pushed forward at
 /// `initial_hip_velocity` m/s it walks; the left leg's strides after the first `skip_strides`
-/// are averaged over `strides` on `samples` uniform phases. Returns `(phases, hip, knee,
+/// are averaged over `strides` on `samples` uniform phases; it falls below `fall_height` m.
+/// Defaults (None) are the core's: the walker's push and fall height, 3 + 4 strides, 100 samples. Returns `(phases, hip, knee,
 /// stride_time)` (rad, rad, rad, s), ready for `NominalPattern.from_samples`. `params` and
 /// `state_machine` override plant and state-machine values by key.
 #[pyfunction]
-#[pyo3(signature = (params=None, state_machine=None, *, initial_hip_velocity=Real(0.35), skip_strides=None, strides=None, samples=None, fall_height=Real(0.38)), text_signature = "(params=None, state_machine=None, *, initial_hip_velocity=0.35, skip_strides=3, strides=4, samples=100, fall_height=0.38)")]
+#[pyo3(signature = (params=None, state_machine=None, *, initial_hip_velocity=None, skip_strides=None, strides=None, samples=None, fall_height=None), text_signature = "(params=None, state_machine=None, *, initial_hip_velocity=0.35, skip_strides=3, strides=4, samples=100, fall_height=0.38)")]
 #[allow(clippy::too_many_arguments)] // mirrors the Python keyword arguments
 #[allow(clippy::type_complexity)] // the returned tuple is the Python signature
 fn record_state_machine_gait<'py>(
     py: Python<'py>,
     params: Option<std::collections::HashMap<String, Real>>,
     state_machine: Option<std::collections::HashMap<String, Real>>,
-    initial_hip_velocity: Real,
+    initial_hip_velocity: Option<Real>,
     skip_strides: Option<&Bound<'py, PyAny>>,
     strides: Option<&Bound<'py, PyAny>>,
     samples: Option<&Bound<'py, PyAny>>,
-    fall_height: Real,
+    fall_height: Option<Real>,
 ) -> PyResult<(
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
     f64,
 )> {
-    let mut plant = BipedParams::default();
-    for (key, value) in params.unwrap_or_default() {
-        plant.set(&key, value.0).map_err(py_err)?;
-    }
+    let (params, state_machine) = (
+        params.unwrap_or_default(),
+        state_machine.unwrap_or_default(),
+    );
+    let plant = BipedParams::default()
+        .with_values(params.iter().map(|(key, value)| (key.as_str(), value.0)))
+        .map_err(py_err)?;
     plant.validate().map_err(py_err)?;
-    let mut machine = StateMachineParams::default();
-    for (key, value) in state_machine.unwrap_or_default() {
-        machine.set(&key, value.0).map_err(py_err)?;
-    }
-    let fall_height = fall_height.0;
-    if !(fall_height.is_finite() && fall_height > 0.0) {
-        return Err(invalid("fall_height", fall_height, "a finite height > 0 m"));
-    }
+    let machine = StateMachineParams::default()
+        .with_values(
+            state_machine
+                .iter()
+                .map(|(key, value)| (key.as_str(), value.0)),
+        )
+        .map_err(py_err)?;
+    let fall_height = fall_height.map_or(FALL_HEIGHT_M, |value| value.0);
     let defaults = RecordingOptions::default();
     let count = |obj: Option<&Bound<'py, PyAny>>, name: &str, default: usize| match obj {
         None => Ok(default),
@@ -503,9 +506,9 @@ fn record_state_machine_gait<'py>(
     let skip_strides = count(skip_strides, "skip_strides", defaults.skip_strides)?;
     let strides = count(strides, "strides", defaults.strides)?;
     let samples = count(samples, "samples", defaults.samples)?;
-    let initial_hip_velocity = initial_hip_velocity.0;
     let options = RecordingOptions {
-        initial_hip_velocity_m_s: initial_hip_velocity,
+        initial_hip_velocity_m_s: initial_hip_velocity
+            .map_or(defaults.initial_hip_velocity_m_s, |value| value.0),
         skip_strides,
         strides,
         samples,

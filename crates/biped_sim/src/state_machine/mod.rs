@@ -23,4 +23,4 @@ mod controller;
 mod record;
 
 pub use controller::{LegState, StateMachineController, StateMachineParams};
-pub use record::{record_gait, GaitRecording, RecordingOptions};
+pub use record::{record_gait, GaitRecording, RecordingOptions, DEFAULT_INITIAL_HIP_VELOCITY_M_S};

@@ -9,6 +9,10 @@ use crate::pattern::NominalPattern;
 use crate::plant::{BipedParams, BipedPlant, STANDING_KNEE_RAD, STANDING_SPREAD_RAD};
 use crate::{Error, Result};
 
+/// The forward push on the hip that starts a standing robot walking, m/s: about the mean speed
+/// of the pattern's gait (the walker's `initial_hip_velocity_m_s` default, for both starts).
+pub const DEFAULT_INITIAL_HIP_VELOCITY_M_S: f64 = 0.35;
+
 /// How [`record_gait`] records.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RecordingOptions {
@@ -28,7 +32,7 @@ impl Default for RecordingOptions {
     /// human data).
     fn default() -> Self {
         Self {
-            initial_hip_velocity_m_s: 0.35,
+            initial_hip_velocity_m_s: DEFAULT_INITIAL_HIP_VELOCITY_M_S,
             skip_strides: 3,
             strides: 4,
             samples: 100,
@@ -96,6 +100,13 @@ pub fn record_gait(
                 "1 to {MAX_RECORDED_STRIDES} strides in all and 8 to {MAX_RECORDED_SAMPLES} \
                  samples"
             ),
+        ));
+    }
+    if !(fall_height_m.is_finite() && fall_height_m > 0.0) {
+        return Err(Error::invalid(
+            "fall_height_m",
+            fall_height_m,
+            "a finite height > 0 m",
         ));
     }
     if !options.initial_hip_velocity_m_s.is_finite() {

@@ -3,6 +3,7 @@
 
 use crate::oscillator::SIMULATION_PHASE_RESET_RAD;
 use crate::settings::{settings, Range};
+use crate::state_machine::DEFAULT_INITIAL_HIP_VELOCITY_M_S;
 
 use super::limits::MAX_TRIAL_STEPS;
 
@@ -22,7 +23,7 @@ settings! {
         /// Forward hip velocity of the initial state (the push that starts the gait): 0.35 m/s,
         /// about the mean speed of the pattern's gait, so that neither u = 0 nor a constant
         /// offset walks on its own (see the README).
-        initial_hip_velocity_m_s: f64 = 0.35, unit "m/s", range Range::Finite;
+        initial_hip_velocity_m_s: f64 = DEFAULT_INITIAL_HIP_VELOCITY_M_S, unit "m/s", range Range::Finite;
         /// Half-width of the uniform noise added to the four initial joint angles, drawn from the
         /// reset seed (0: deterministic start).
         initial_angle_noise_rad: f64 = 0.0, unit "rad", range Range::AtLeast(0.0);
