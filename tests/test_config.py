@@ -40,17 +40,14 @@ def test_sim_preset_is_the_paper_section_iii_with_the_documented_deviations() ->
     assert config.learner.n_actions == 2
     assert config.schedule == LinearDecaySigma.for_sim()
     assert config.trial == TrialConfig(n_trials=200, seed=0, evaluate_every=5, min_speed_m_s=0.15)
-    assert config.walker == {
-        "period_s": 0.9,
-        "phase_reset_rad": 0.7,
-        "reward": "velocity_cost",
-        "pattern": "human",
-        "action": "hip_knee",
-        "discount_per_step": 0.9995,
-        "time_limit_s": 15.0,
-        "step_limit": 0,
-        "state_machine_steps": 0,
-    }
+    assert config.walker == {}, "the walker's defaults are the paper's simulation"
+    walker = pmrl.Walker(config=config.walker).config
+    assert (walker["period_s"], walker["phase_reset_rad"]) == (0.9, 0.7)
+    assert (walker["reward"], walker["pattern"], walker["action"]) == (
+        "velocity_cost", "human", "hip_knee"
+    )
+    assert (walker["discount_per_step"], walker["time_limit_s"]) == (0.9995, 15.0)
+    assert (walker["step_limit"], walker["state_machine_steps"]) == (0, 0)
 
 
 def test_paper_preset_is_section_iii_with_every_learner_constant_of_the_paper() -> None:
@@ -71,13 +68,15 @@ def test_robot_preset_is_the_paper_section_iv() -> None:
     assert config.learner.policy_metric == (2500.0, 90.0)
     assert config.schedule == LinearDecaySigma.for_robot()
     assert config.trial.n_trials == 100
-    assert config.walker["step_limit"] == 30
-    assert config.walker["state_machine_steps"] == 6
-    assert config.walker["period_s"] == 0.84
-    assert config.walker["phase_reset_rad"] == 0.3
-    assert config.walker["reward"] == "survival"
-    assert config.walker["survival_reward"] == 0.1
-    assert (config.walker["pattern"], config.walker["action"]) == ("state_machine", "knee")
+    assert config.walker == {"preset": "robot"}, "the robot protocol is declared in Rust"
+    walker = pmrl.Walker(config=config.walker).config
+    assert walker["step_limit"] == 30
+    assert walker["state_machine_steps"] == 6
+    assert walker["period_s"] == 0.84
+    assert walker["phase_reset_rad"] == 0.3
+    assert walker["reward"] == "survival"
+    assert walker["survival_reward"] == 0.1
+    assert (walker["pattern"], walker["action"]) == ("state_machine", "knee")
 
 
 def test_presets_ship_inside_the_package() -> None:
@@ -91,7 +90,9 @@ def test_the_discount_and_the_trial_limits_have_one_home_the_walker() -> None:
     for preset in PRESETS:
         config = load_config(preset, {"walker.discount_per_step": 0.99})
         assert config.walker["discount_per_step"] == 0.99
-        assert {"time_limit_s", "step_limit", "state_machine_steps"} <= set(config.walker)
+        walker = pmrl.Walker(config=config.walker).config
+        assert walker["discount_per_step"] == 0.99
+        assert {"time_limit_s", "step_limit", "state_machine_steps"} <= set(walker)
     learner_fields = {f.name for f in dataclasses.fields(LearnerConfig)}
     trial_fields = {f.name for f in dataclasses.fields(TrialConfig)}
     assert not {name for name in learner_fields | trial_fields if "discount" in name}
@@ -131,7 +132,7 @@ def test_toml_file_overrides(tmp_path: Path) -> None:
     assert config.schedule == LinearDecaySigma(0.1, 80, 0.01)
     assert config.walker["period_s"] == 1.0
     assert config.walker["foot_radius_m"] == 0.02
-    assert config.walker["reward"] == "velocity_cost"
+    assert config.walker == {"period_s": 1.0, "foot_radius_m": 0.02}, "the rest is the default"
     assert load_config("sim", str(path)) == config
 
 

@@ -114,7 +114,7 @@ def test_zero_actions_reproduce_the_nominal_bit_for_bit():
 
 
 def test_accepts_numpy_inputs_and_returns_a_float_array():
-    c = pmrl.WalkingController(torque_limit=0.5)
+    c = pmrl.WalkingController(torque_limit_n_m=0.5)
     torques = c.tick(
         0.001,
         np.zeros(4),
@@ -169,15 +169,15 @@ def test_bad_tick_input_raises_value_error_and_leaves_the_state_unchanged(change
 
 def test_bad_parameters_and_actions_raise_value_error_naming_them():
     for kwargs, argument in [
-        ({"period": 0.0}, "period"),
-        ({"reset_phase": 4.0}, "reset_phase"),
+        ({"period_s": 0.0}, "period_s"),
+        ({"phase_reset_rad": 4.0}, "phase_reset_rad"),
         ({"stance_knee_position_gain": -9.0}, "stance_knee_position_gain"),
-        ({"torque_limit": 0.0}, "torque_limit"),
+        ({"torque_limit_n_m": 0.0}, "torque_limit_n_m"),
         ({"initial_stance": "middle"}, "initial_stance"),
-        ({"initial_phase": 7.0}, "initial_phase"),
-        ({"min_swing": -0.01}, "min_swing"),
-        ({"min_swing": math.nan}, "min_swing"),
-        ({"min_swing": 0.45}, "min_swing"),
+        ({"initial_phase_rad": 7.0}, "initial_phase_rad"),
+        ({"min_swing_s": -0.01}, "min_swing_s"),
+        ({"min_swing_s": math.nan}, "min_swing_s"),
+        ({"min_swing_s": 0.45}, "min_swing_s"),
     ]:
         with pytest.raises(ValueError, match=argument):
             pmrl.WalkingController(**kwargs)
@@ -190,7 +190,7 @@ def test_bad_parameters_and_actions_raise_value_error_naming_them():
 
 
 def test_reset_returns_to_the_initial_state():
-    c = pmrl.WalkingController(period=0.84, reset_phase=0.3)
+    c = pmrl.WalkingController(period_s=0.84, phase_reset_rad=0.3)
     fresh = snapshot(c)
     run_to_section(c)
     c.set_action(0.0, 0.05)
@@ -202,12 +202,13 @@ def test_reset_returns_to_the_initial_state():
 
 def test_min_swing_debounces_touchdowns_and_defaults_to_the_walkers_value():
     """A swing-foot contact 30 ms after the last touchdown is a bounce (no stance switch, no
-    phase reset) unless ``min_swing`` is 0; one 0.2 s after it is a touchdown."""
-    default = inspect.signature(pmrl.WalkingController).parameters["min_swing"].default
-    assert default == pmrl.Walker.default_config()["min_swing_s"]
-    assert default == pmrl.Walker.default_config("robot")["min_swing_s"]
-    for min_swing, bounce_counts in [(default, False), (0.0, True)]:
-        c = pmrl.WalkingController(min_swing=min_swing)
+    phase reset) unless ``min_swing_s`` is 0; one 0.2 s after it is a touchdown. Left None, the
+    debounce is the walker's (0.15 s, the same in both presets)."""
+    assert inspect.signature(pmrl.WalkingController).parameters["min_swing_s"].default is None
+    default = pmrl.Walker.default_config()["min_swing_s"]
+    assert default == pmrl.Walker.default_config("robot")["min_swing_s"] == 0.15
+    for min_swing, bounce_counts in [(None, False), (default, False), (0.0, True)]:
+        c = pmrl.WalkingController(min_swing_s=min_swing)
         for k in range(1, 30):
             tick(c, k, [True, False])
         tick(c, 30, [True, True])

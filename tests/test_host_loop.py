@@ -64,7 +64,7 @@ def test_sections_are_reported_as_the_controller_crosses_them():
     with sim_robot(*LOCKSTEP, "--hanging") as (url, _):
         with lockstep_robot(url) as robot:
             robot.arm()
-            controller = pmrl.WalkingController(period=0.9)
+            controller = pmrl.WalkingController(period_s=0.9)
             records = HostLoop(robot, controller, fall_detector=None).run(1000, max_wall_s=60)
     crossed = [
         (i, r.section_crossed)

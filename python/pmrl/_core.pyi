@@ -89,15 +89,15 @@ class WalkingController:
         cls,
         pattern: NominalPattern | None = None,
         *,
-        period: float = 0.9,
-        reset_phase: float = 0.7,
-        position_gain: float = 4.0,
-        stance_knee_position_gain: float = 9.0,
-        velocity_gain: float = 0.1,
-        torque_limit: float | None = None,
-        initial_phase: float | None = None,
+        period_s: float | None = None,
+        phase_reset_rad: float | None = None,
+        position_gain: float | None = None,
+        stance_knee_position_gain: float | None = None,
+        velocity_gain: float | None = None,
+        torque_limit_n_m: float | None = None,
+        initial_phase_rad: float | None = None,
         initial_stance: Literal["left", "right"] = "left",
-        min_swing: float = 0.15,
+        min_swing_s: float | None = None,
     ) -> WalkingController: ...
     def tick(
         self,
@@ -119,7 +119,7 @@ class WalkingController:
     @property
     def omega(self) -> float: ...
     @property
-    def reset_phase(self) -> float: ...
+    def phase_reset_rad(self) -> float: ...
     @property
     def stance(self) -> Literal["left", "right"]: ...
     @property
@@ -259,7 +259,7 @@ _ConfigValue = float | str
 @final
 class Walker:
     def __new__(
-        cls, config: Mapping[str, _ConfigValue] | None = None, *, preset: str = "simulation"
+        cls, config: Mapping[str, _ConfigValue] | None = None, *, preset: str | None = None
     ) -> Walker: ...
     @staticmethod
     def config_info() -> dict[str, tuple[str, str]]: ...
@@ -320,7 +320,7 @@ class SectionResult:
 @final
 class TrialEngine:
     def __new__(
-        cls, config: Mapping[str, _ConfigValue] | None = None, *, preset: str = "simulation"
+        cls, config: Mapping[str, _ConfigValue] | None = None, *, preset: str | None = None
     ) -> TrialEngine: ...
     @property
     def config(self) -> dict[str, _ConfigValue]: ...
@@ -369,7 +369,7 @@ class TrialEngine:
 @final
 class TickWalker:
     def __new__(
-        cls, config: Mapping[str, _ConfigValue] | None = None, *, preset: str = "simulation"
+        cls, config: Mapping[str, _ConfigValue] | None = None, *, preset: str | None = None
     ) -> TickWalker: ...
     @property
     def config(self) -> dict[str, _ConfigValue]: ...
@@ -442,9 +442,9 @@ def record_state_machine_gait(
     params: Mapping[str, float] | None = None,
     state_machine: Mapping[str, float] | None = None,
     *,
-    initial_hip_velocity: float = 0.35,
-    skip_strides: int = 3,
-    strides: int = 4,
-    samples: int = 100,
-    fall_height: float = 0.38,
+    initial_hip_velocity: float | None = None,
+    skip_strides: int | None = None,
+    strides: int | None = None,
+    samples: int | None = None,
+    fall_height: float | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], float]: ...

@@ -27,9 +27,9 @@ def controller_state(controller: pmrl.WalkingController):
 
 @given(
     keywords=st.dictionaries(
-        st.sampled_from(["period", "reset_phase", "position_gain", "stance_knee_position_gain",
-                         "velocity_gain", "torque_limit", "initial_phase", "initial_stance",
-                         "min_swing"]),
+        st.sampled_from(["period_s", "phase_reset_rad", "position_gain",
+                         "stance_knee_position_gain", "velocity_gain", "torque_limit_n_m",
+                         "initial_phase_rad", "initial_stance", "min_swing_s"]),
         st.one_of(finite_floats, st.floats(0.0, 3.0), junk),
         max_size=3,
     ),
@@ -60,7 +60,7 @@ def test_walking_controller(keywords, data):
 
 def test_torque_limited_controller_gives_finite_torques_for_extreme_inputs():
     """Issue 15: extreme finite inputs gave NaN torques even with a torque limit set."""
-    controller = pmrl.WalkingController(PATTERN, torque_limit=5.0)
+    controller = pmrl.WalkingController(PATTERN, torque_limit_n_m=5.0)
     for big in (1e154, 1e300, -1.7e308, 1.7e308):
         ok, torques = check_call(lambda b=big: controller.tick(
             0.0, [b, -b, b, -b], [-b, b, -b, b], [True, False], [0.0, 0.4], [0.0, 0.0], 0.001))

@@ -464,7 +464,7 @@ impl WalkerTrace {
 /// stride_time)` (rad, rad, rad, s), ready for `NominalPattern.from_samples`. `params` and
 /// `state_machine` override plant and state-machine values by key.
 #[pyfunction]
-#[pyo3(signature = (params=None, state_machine=None, *, initial_hip_velocity=None, skip_strides=None, strides=None, samples=None, fall_height=None), text_signature = "(params=None, state_machine=None, *, initial_hip_velocity=0.35, skip_strides=3, strides=4, samples=100, fall_height=0.38)")]
+#[pyo3(signature = (params=None, state_machine=None, *, initial_hip_velocity=None, skip_strides=None, strides=None, samples=None, fall_height=None), text_signature = "(params=None, state_machine=None, *, initial_hip_velocity=None, skip_strides=None, strides=None, samples=None, fall_height=None)")]
 #[allow(clippy::too_many_arguments)] // mirrors the Python keyword arguments
 #[allow(clippy::type_complexity)] // the returned tuple is the Python signature
 fn record_state_machine_gait<'py>(

@@ -24,6 +24,7 @@ import math
 import time
 from collections.abc import Callable, Sequence
 
+from pmrl._core import Walker
 from pmrl.hardware.protocol import (
     NO_COMMAND,
     NO_SESSION,
@@ -51,8 +52,9 @@ from pmrl.hardware.safety import (
 from pmrl.hardware.session import HostSession, random_seq
 from pmrl.hardware.transport import Transport, open_transport
 
-CONTROL_PERIOD_S = 0.001
-"""The robot's control tick (1 kHz): one SENSOR frame per tick."""
+CONTROL_PERIOD_S: float = Walker.default_config()["plant.timestep_s"]
+"""The robot's control tick (1 kHz): one SENSOR frame per tick; the walker's ``plant.timestep_s``
+default, the one setting the trial engine also ticks at."""
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,0 +1,127 @@
+"""Every setting declared once (issue 13, part 2): the walker's defaults live in Rust, the presets
+store only what differs from them, and loading a preset resolves to exactly the walker it
+resolved to before the presets were reduced: ``data/resolved_walker_tables_before_issue_13.json``
+holds ``pmrl.Walker(config=load_config(preset).walker).config`` of every preset, written from
+main's code at 69dd154 (the [learner], [schedule] and [trial] tables were not touched and belong to
+the learning study, which changes them, so they are not pinned here)."""
+
+from __future__ import annotations
+
+import inspect
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+import pmrl
+from pmrl import load_config
+from pmrl.config import PRESETS, preset_dict
+
+BEFORE = Path(__file__).parent / "data" / "resolved_walker_tables_before_issue_13.json"
+
+
+@pytest.mark.parametrize("preset", PRESETS)
+def test_a_preset_resolves_to_exactly_the_walker_it_gave_before(preset: str) -> None:
+    before: dict[str, Any] = json.loads(BEFORE.read_text("utf-8"))[preset]
+    after = dict(pmrl.Walker(config=load_config(preset).walker).config)
+    assert after == before
+    assert [type(value) for value in after.values()] == [type(before[k]) for k in after]
+
+
+@pytest.mark.parametrize("preset", PRESETS)
+def test_every_walker_key_of_a_preset_differs_from_the_default(preset: str) -> None:
+    table = dict(preset_dict(preset).get("walker", {}))
+    base = table.pop("preset", "simulation")
+    defaults = pmrl.Walker.default_config(base)
+    for key, value in table.items():
+        assert key in defaults, key
+        assert value != defaults[key], f"{preset}.toml repeats the default {key} = {value!r}"
+
+
+def test_a_table_naming_a_preset_overrides_that_preset() -> None:
+    robot = pmrl.Walker.default_config("robot")
+    walker = pmrl.Walker(config={"preset": "robot", "period_s": 0.8})
+    assert walker.config == {**robot, "period_s": 0.8}
+    assert pmrl.Walker(config={"preset": "robot"}, preset="robot").config == robot
+    assert "preset" not in walker.config, "a resolved table lists settings, no preset"
+    with pytest.raises(ValueError, match="preset"):
+        pmrl.Walker(config={"preset": "robot"}, preset="simulation")
+    with pytest.raises(ValueError, match="walking"):
+        pmrl.Walker(config={"preset": "walking"})
+    with pytest.raises(ValueError, match="preset"):
+        pmrl.Walker(config={"preset": 1.0})
+    engine = pmrl.TrialEngine(config={"preset": "robot"})
+    assert engine.config == robot
+
+
+def test_the_robot_preset_differs_from_the_simulation_only_in_the_section_iv_keys() -> None:
+    simulation, robot = pmrl.Walker.default_config(), pmrl.Walker.default_config("robot")
+    changed = {key for key in simulation if simulation[key] != robot[key]}
+    assert changed == {
+        "period_s", "phase_reset_rad", "pattern", "via_point_tolerance_rad", "action", "reward",
+        "time_limit_s", "step_limit", "state_machine_steps", "initial_phase_rad",
+    }
+
+
+def test_every_walker_key_is_documented_with_a_unit() -> None:
+    info = pmrl.Walker.config_info()
+    assert set(info) == set(pmrl.Walker.default_config())
+    for key, (unit, doc) in info.items():
+        kind = isinstance(pmrl.Walker.default_config()[key], str)
+        assert (unit == "") == kind, key
+        assert len(doc) > 10, key
+
+
+def test_out_of_range_values_name_the_key_and_the_declared_range() -> None:
+    for key, value, expected in [
+        ("period_s", 0.0, r"\(0, 10\] s"),
+        ("phase_reset_rad", 3.2, r"\[0, π\) rad"),
+        ("initial_phase_rad", 1.6, r"\[0, π/2\) rad"),
+        ("discount_per_step", 1.5, r"\(0, 1\]"),
+        ("plant.timestep_s", 1.0, r"\[0.0001, 0.01\] s"),
+        ("state_machine.min_swing_time_s", -1.0, ">= 0 s"),
+        ("step_limit", 200_000.0, r"\[0, 100000\]"),
+    ]:
+        short = key.split(".")[-1]
+        with pytest.raises(ValueError, match=rf"{short}: got .*, expected .*{expected}"):
+            pmrl.Walker(config={key: value})
+    with pytest.raises(ValueError, match="min_swing_s"):
+        pmrl.Walker(config={"min_swing_s": 0.45})
+
+
+def test_the_controllers_defaults_are_the_walkers() -> None:
+    defaults = pmrl.Walker.default_config()
+    controller = pmrl.WalkingController()
+    assert controller.phase_reset_rad == defaults["phase_reset_rad"]
+    assert controller.omega == 2 * math.pi / defaults["period_s"]
+    assert controller.phase == defaults["initial_phase_rad"]
+    parameters = inspect.signature(pmrl.WalkingController).parameters
+    for name in ("period_s", "phase_reset_rad", "position_gain", "stance_knee_position_gain",
+                 "velocity_gain", "torque_limit_n_m", "initial_phase_rad", "min_swing_s"):
+        assert name in defaults, f"{name} is a walker key"
+        assert parameters[name].default is None, f"{name}: the default is the walker's"
+
+
+@pytest.mark.parametrize(
+    ("old", "new"),
+    [("reset_phase", "phase_reset_rad"), ("period", "period_s"), ("min_swing", "min_swing_s"),
+     ("torque_limit", "torque_limit_n_m"), ("initial_phase", "initial_phase_rad")],
+)
+def test_a_renamed_controller_argument_names_its_new_name(old: str, new: str) -> None:
+    with pytest.raises(ValueError, match=f"'{old}' was renamed to '{new}'"):
+        pmrl.WalkingController(**{old: 0.5})
+    with pytest.raises(TypeError, match="unexpected keyword argument 'phase_rest'"):
+        pmrl.WalkingController(phase_rest=0.5)  # type: ignore[call-arg]
+
+
+def test_the_fall_height_and_the_control_period_are_the_walkers() -> None:
+    from pmrl.hardware.robot import CONTROL_PERIOD_S
+    from pmrl.hardware.safety import FALL_HEIGHT_M
+
+    defaults = pmrl.Walker.default_config()
+    assert FALL_HEIGHT_M == defaults["fall_height_m"] == 0.38
+    assert CONTROL_PERIOD_S == defaults["plant.timestep_s"] == 0.001
+    fall_height = inspect.signature(pmrl.record_state_machine_gait).parameters["fall_height"]
+    assert fall_height.default is None, "None: the walker's fall height"
