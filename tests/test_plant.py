@@ -9,7 +9,7 @@ from scipy.integrate import solve_ivp
 
 import pmrl
 
-FALL_HEIGHT_M = 0.38
+FALL_HEIGHT_M = pmrl.Walker.default_config()["fall_height_m"]
 
 
 def double_pendulum_rhs(params: dict[str, float]):

@@ -5,6 +5,7 @@
 #![allow(clippy::expect_used)]
 
 use biped_sim::plant::{BipedParams, BipedPlant};
+use biped_sim::walker::FALL_HEIGHT_M;
 use biped_sim::Leg;
 
 /// Hanging, with both legs swinging from rest, no damping and no torque.
@@ -138,7 +139,7 @@ fn pd_holds_double_support_standing_above_fall_height_for_5_s() {
     assert!(qd.iter().all(|v| v.abs() < 1e-3), "not at rest: {qd:?}");
 }
 
-/// Without any torque the knees buckle and the robot falls below 0.38 m: the standing test
+/// Without any torque the knees buckle and the robot falls below the fall height: the standing test
 /// above is not trivially passed by the geometry.
 #[test]
 fn without_torque_the_robot_falls() {
@@ -146,7 +147,11 @@ fn without_torque_the_robot_falls() {
     for _ in 0..2000 {
         plant.step(&[0.0; 4]).expect("finite");
     }
-    assert!(plant.hip_height_m() < 0.38, "{}", plant.hip_height_m());
+    assert!(
+        plant.hip_height_m() < FALL_HEIGHT_M,
+        "{}",
+        plant.hip_height_m()
+    );
 }
 
 /// Horizontal momentum of the robot plus the boom's horizontal mass, kg·m/s, from an

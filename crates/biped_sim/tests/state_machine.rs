@@ -7,6 +7,7 @@ use biped_sim::plant::{BipedParams, BipedPlant, STANDING_KNEE_RAD, STANDING_SPRE
 use biped_sim::state_machine::{
     record_gait, LegState, RecordingOptions, StateMachineController, StateMachineParams,
 };
+use biped_sim::walker::FALL_HEIGHT_M;
 use biped_sim::{Error, JointKind, Leg};
 
 /// Runs the state machine from the standing start pushed at `push` m/s for `seconds`; returns
@@ -26,7 +27,7 @@ fn walk(push: f64, seconds: f64) -> (Vec<Leg>, f64, bool) {
             legs.push(machine.stance());
         }
         plant.step(&torques).unwrap();
-        if plant.hip_height_m() < 0.38 {
+        if plant.hip_height_m() < FALL_HEIGHT_M {
             return (legs, plant.hip_position_m()[0], true);
         }
     }
@@ -54,7 +55,7 @@ fn without_a_push_it_falls_back() {
             initial_hip_velocity_m_s: 0.0,
             ..RecordingOptions::default()
         },
-        0.38,
+        FALL_HEIGHT_M,
     )
     .unwrap_err();
     assert!(matches!(err, Error::GaitFailed(_)), "{err}");
@@ -102,7 +103,7 @@ fn the_recorded_gait_becomes_a_nominal_pattern_through_its_via_points() {
         &BipedParams::default(),
         &StateMachineParams::default(),
         &RecordingOptions::default(),
-        0.38,
+        FALL_HEIGHT_M,
     )
     .unwrap();
     println!("stride {:.3} s", recording.stride_time_s);

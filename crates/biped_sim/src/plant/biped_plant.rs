@@ -355,7 +355,8 @@ impl BipedPlant {
         [self.qd[0], self.qd[1]]
     }
 
-    /// Body height: the hip's height above the ground, m (the trial ends below 0.38 m).
+    /// Body height: the hip's height above the ground, m (the trial ends below the walker's
+    /// `fall_height_m`).
     pub fn hip_height_m(&self) -> f64 {
         self.q[1]
     }
