@@ -125,3 +125,15 @@ def test_the_fall_height_and_the_control_period_are_the_walkers() -> None:
     assert CONTROL_PERIOD_S == defaults["plant.timestep_s"] == 0.001
     fall_height = inspect.signature(pmrl.record_state_machine_gait).parameters["fall_height"]
     assert fall_height.default is None, "None: the walker's fall height"
+
+
+def test_the_settings_doc_is_generated_from_the_declarations() -> None:
+    import importlib.util
+
+    script = Path(__file__).parent.parent / "scripts" / "settings_doc.py"
+    spec = importlib.util.spec_from_file_location("settings_doc", script)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    committed = (Path(__file__).parent.parent / "docs" / "settings.md").read_text("utf-8")
+    assert committed == module.table(), "run python scripts/settings_doc.py"

@@ -8,7 +8,10 @@ walker owns everything about a single trial: the robot, pattern, reward, the dis
 ``state_machine_steps``), so each of these has one home.
 
 The presets ``sim`` (paper §III) and ``robot`` (§IV, run against the simulator) are TOML files
-shipped inside the package (``pmrl/presets/*.toml``). :func:`load_config` starts from a preset and
+shipped inside the package (``pmrl/presets/*.toml``). Their ``walker`` tables hold only what
+differs from the walker's defaults, which live in Rust (``pmrl.Walker.default_config()``;
+docs/settings.md); ``robot``'s names the Rust preset it is (``preset = "robot"``), so no default
+is written twice. :func:`load_config` starts from a preset and
 applies a user's overrides, from a dict or a TOML file: any field may be overridden, and unknown or
 ill-typed fields are rejected with a :class:`~pmrl.ConfigError` naming their dotted path.
 :meth:`Config.to_toml` writes the resolved configuration, which :meth:`Config.from_toml` reads back
