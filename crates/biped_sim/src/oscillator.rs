@@ -162,8 +162,11 @@ impl PhaseOscillator {
     }
 }
 
-/// Checks a phase lies in [0, 2π).
-pub(crate) fn check_phase(phase_rad: f64) -> Result<()> {
+/// Checks a gait phase lies in [0, 2π) rad.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `phase` otherwise.
+pub fn check_phase(phase_rad: f64) -> Result<()> {
     if (0.0..TAU).contains(&phase_rad) {
         Ok(())
     } else {

@@ -1,6 +1,7 @@
 //! Bindings for `biped_sim::pattern`: `NominalPattern`.
 
 use biped_sim::minjerk::ViaPoints;
+use biped_sim::oscillator::check_phase;
 use biped_sim::pattern::{
     CsvOptions, NominalPattern as CorePattern, DEFAULT_DETECTION_TOLERANCE_RAD,
 };
@@ -212,12 +213,8 @@ pub(crate) fn desired_array<'py>(
     f: impl Fn(f64) -> [f64; 4],
 ) -> PyResult<Bound<'py, PyAny>> {
     let array = to_array(py, phase, "phase")?;
-    if let Some(bad) = array
-        .data
-        .iter()
-        .find(|p| !(0.0..std::f64::consts::TAU).contains(*p))
-    {
-        return Err(invalid("phase", bad, "phases in [0, 2π) rad"));
+    for &phase in &array.data {
+        check_phase(phase).map_err(py_err)?;
     }
     let rows: Vec<f64> = array.data.iter().flat_map(|&p| f(p)).collect();
     let mut shape = array.shape.clone();
