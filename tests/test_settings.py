@@ -123,8 +123,12 @@ def test_the_fall_height_and_the_control_period_are_the_walkers() -> None:
     defaults = pmrl.Walker.default_config()
     assert FALL_HEIGHT_M == defaults["fall_height_m"] == 0.38
     assert CONTROL_PERIOD_S == defaults["plant.timestep_s"] == 0.001
-    fall_height = inspect.signature(pmrl.record_state_machine_gait).parameters["fall_height"]
+    fall_height = inspect.signature(pmrl.record_state_machine_gait).parameters["fall_height_m"]
     assert fall_height.default is None, "None: the walker's fall height"
+    for old, new in [("fall_height", "fall_height_m"),
+                     ("initial_hip_velocity", "initial_hip_velocity_m_s")]:
+        with pytest.raises(ValueError, match=f"'{old}' was renamed to '{new}'"):
+            pmrl.record_state_machine_gait(**{old: 0.3})
 
 
 def test_the_settings_doc_is_generated_from_the_declarations() -> None:

@@ -24,7 +24,7 @@ def test_recorded_gait_becomes_a_pattern_within_the_detection_tolerance():
 
 def test_the_state_machine_needs_a_push_and_bad_keys_are_named():
     with pytest.raises(RuntimeError, match="fell"):
-        pmrl.record_state_machine_gait(initial_hip_velocity=0.0)
+        pmrl.record_state_machine_gait(initial_hip_velocity_m_s=0.0)
     with pytest.raises(ValueError, match="nope"):
         pmrl.record_state_machine_gait(state_machine={"nope": 1.0})
     with pytest.raises(ValueError, match="foot_radius_m"):

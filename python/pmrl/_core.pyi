@@ -442,9 +442,9 @@ def record_state_machine_gait(
     params: Mapping[str, float] | None = None,
     state_machine: Mapping[str, float] | None = None,
     *,
-    initial_hip_velocity: float | None = None,
+    initial_hip_velocity_m_s: float | None = None,
     skip_strides: int | None = None,
     strides: int | None = None,
     samples: int | None = None,
-    fall_height: float | None = None,
+    fall_height_m: float | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], float]: ...

@@ -56,8 +56,8 @@ def test_options_and_resets_stay_finite_and_rejections_change_nothing(walker, da
 
 @given(
     options=st.dictionaries(
-        st.sampled_from(["initial_hip_velocity", "skip_strides", "strides", "samples",
-                         "fall_height"]),
+        st.sampled_from(["initial_hip_velocity_m_s", "skip_strides", "strides", "samples",
+                         "fall_height_m"]),
         st.one_of(st.integers(-3, 10), st.floats(-1.0, 1.0), junk),
         max_size=2,
     )

@@ -8,7 +8,6 @@ use biped_sim::{
     WalkingController as CoreController,
 };
 use numpy::PyArray1;
-use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -16,6 +15,7 @@ use crate::convert::to_array;
 use crate::convert::{derivative_order, Real};
 use crate::errors::{invalid, py_err};
 use crate::pattern::{desired_array, NominalPattern};
+use crate::renamed;
 
 /// The plant-agnostic walking controller: phase oscillator with touchdown reset, the
 /// (modulated) nominal pattern and the PD servo of eq. 11, τ = k (θ_d − θ) − b θ̇.
@@ -121,23 +121,6 @@ const RENAMED_ARGUMENTS: [(&str, &str); 5] = [
     ("min_swing", "min_swing_s"),
 ];
 
-/// Refuses the keyword arguments `WalkingController` does not take, naming the new name of a
-/// renamed one.
-fn refuse_unknown(renamed: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
-    let Some((key, _)) = renamed.and_then(|kwargs| kwargs.iter().next()) else {
-        return Ok(());
-    };
-    let key = key.str()?.to_string();
-    match RENAMED_ARGUMENTS.iter().find(|(old, _)| *old == key) {
-        Some((old, new)) => Err(PyValueError::new_err(format!(
-            "WalkingController argument '{old}' was renamed to '{new}' (the walker key's name)"
-        ))),
-        None => Err(PyTypeError::new_err(format!(
-            "WalkingController() got an unexpected keyword argument '{key}'"
-        ))),
-    }
-}
-
 #[pymethods]
 impl WalkingController {
     #[new]
@@ -156,7 +139,7 @@ impl WalkingController {
         min_swing_s: Option<Real>,
         renamed: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        refuse_unknown(renamed)?;
+        renamed::refuse("WalkingController", &RENAMED_ARGUMENTS, renamed)?;
         let defaults = ControllerSettings::default();
         let or = |value: Option<Real>, default: f64| value.map_or(default, |v| v.0);
         let phase_reset_rad = or(phase_reset_rad, defaults.phase_reset_rad);

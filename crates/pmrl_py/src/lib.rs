@@ -10,6 +10,7 @@ mod errors;
 mod minjerk;
 mod pattern;
 mod plant;
+mod renamed;
 mod rfwr;
 mod signals;
 mod state_machine;

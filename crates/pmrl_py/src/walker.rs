@@ -15,6 +15,7 @@ use pyo3::types::{PyDict, PyString};
 
 use crate::convert::{index, settings_dict, to_array, Real};
 use crate::errors::{invalid, py_err};
+use crate::renamed;
 use crate::signals::detach_interruptible;
 
 /// `(q, qd)` as two numpy arrays of shape (6,).
@@ -458,30 +459,39 @@ impl WalkerTrace {
 }
 
 /// Records the state machine's gait: from the plant's standing state pushed forward at
-/// `initial_hip_velocity` m/s it walks; the left leg's strides after the first `skip_strides`
-/// are averaged over `strides` on `samples` uniform phases; it falls below `fall_height` m.
+/// `initial_hip_velocity_m_s` it walks; the left leg's strides after the first `skip_strides`
+/// are averaged over `strides` on `samples` uniform phases; it falls below `fall_height_m`.
 /// Defaults (None) are the core's: the walker's push and fall height, 3 + 4 strides, 100 samples. Returns `(phases, hip, knee,
 /// stride_time)` (rad, rad, rad, s), ready for `NominalPattern.from_samples`. `params` and
 /// `state_machine` override plant and state-machine values by key.
 #[pyfunction]
-#[pyo3(signature = (params=None, state_machine=None, *, initial_hip_velocity=None, skip_strides=None, strides=None, samples=None, fall_height=None), text_signature = "(params=None, state_machine=None, *, initial_hip_velocity=None, skip_strides=None, strides=None, samples=None, fall_height=None)")]
+#[pyo3(signature = (params=None, state_machine=None, *, initial_hip_velocity_m_s=None, skip_strides=None, strides=None, samples=None, fall_height_m=None, **renamed), text_signature = "(params=None, state_machine=None, *, initial_hip_velocity_m_s=None, skip_strides=None, strides=None, samples=None, fall_height_m=None)")]
 #[allow(clippy::too_many_arguments)] // mirrors the Python keyword arguments
 #[allow(clippy::type_complexity)] // the returned tuple is the Python signature
 fn record_state_machine_gait<'py>(
     py: Python<'py>,
     params: Option<std::collections::HashMap<String, Real>>,
     state_machine: Option<std::collections::HashMap<String, Real>>,
-    initial_hip_velocity: Option<Real>,
+    initial_hip_velocity_m_s: Option<Real>,
     skip_strides: Option<&Bound<'py, PyAny>>,
     strides: Option<&Bound<'py, PyAny>>,
     samples: Option<&Bound<'py, PyAny>>,
-    fall_height: Option<Real>,
+    fall_height_m: Option<Real>,
+    renamed: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
     f64,
 )> {
+    renamed::refuse(
+        "record_state_machine_gait",
+        &[
+            ("initial_hip_velocity", "initial_hip_velocity_m_s"),
+            ("fall_height", "fall_height_m"),
+        ],
+        renamed,
+    )?;
     let (params, state_machine) = (
         params.unwrap_or_default(),
         state_machine.unwrap_or_default(),
@@ -497,7 +507,7 @@ fn record_state_machine_gait<'py>(
                 .map(|(key, value)| (key.as_str(), value.0)),
         )
         .map_err(py_err)?;
-    let fall_height = fall_height.map_or(FALL_HEIGHT_M, |value| value.0);
+    let fall_height = fall_height_m.map_or(FALL_HEIGHT_M, |value| value.0);
     let defaults = RecordingOptions::default();
     let count = |obj: Option<&Bound<'py, PyAny>>, name: &str, default: usize| match obj {
         None => Ok(default),
@@ -507,7 +517,7 @@ fn record_state_machine_gait<'py>(
     let strides = count(strides, "strides", defaults.strides)?;
     let samples = count(samples, "samples", defaults.samples)?;
     let options = RecordingOptions {
-        initial_hip_velocity_m_s: initial_hip_velocity
+        initial_hip_velocity_m_s: initial_hip_velocity_m_s
             .map_or(defaults.initial_hip_velocity_m_s, |value| value.0),
         skip_strides,
         strides,

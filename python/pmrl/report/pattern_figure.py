@@ -44,8 +44,8 @@ def walker_pattern(walker_config: Mapping[str, Any]) -> NominalPattern:
     phases, hip, knee, _ = record_state_machine_gait(
         params,
         machine,
-        initial_hip_velocity=float(walker_config["initial_hip_velocity_m_s"]),
-        fall_height=float(walker_config["fall_height_m"]),
+        initial_hip_velocity_m_s=float(walker_config["initial_hip_velocity_m_s"]),
+        fall_height_m=float(walker_config["fall_height_m"]),
     )
     return NominalPattern.from_samples(phases, hip, knee, tolerance=tolerance)
 
