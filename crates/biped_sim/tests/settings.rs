@@ -101,3 +101,17 @@ fn a_table_naming_a_preset_overrides_that_preset() {
     let clash = WalkerConfig::from_table(Some("sim"), [(PRESET_KEY, ConfigValue::from("robot"))]);
     assert!(clash.unwrap_err().to_string().contains("preset"));
 }
+
+#[test]
+fn every_key_names_one_setting() {
+    let entries = WalkerConfig::robot().entries();
+    let mut keys: Vec<&str> = entries.iter().map(|e| e.key.as_str()).collect();
+    keys.sort_unstable();
+    keys.dedup();
+    assert_eq!(keys.len(), entries.len(), "a key declared in two groups");
+    let mut copy = WalkerConfig::default();
+    for entry in &entries {
+        copy.set(&entry.key, entry.value.clone()).unwrap();
+    }
+    assert_eq!(copy, WalkerConfig::robot(), "set reaches every listed setting");
+}
