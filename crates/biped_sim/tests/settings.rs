@@ -113,5 +113,9 @@ fn every_key_names_one_setting() {
     for entry in &entries {
         copy.set(&entry.key, entry.value.clone()).unwrap();
     }
-    assert_eq!(copy, WalkerConfig::robot(), "set reaches every listed setting");
+    assert_eq!(
+        copy,
+        WalkerConfig::robot(),
+        "set reaches every listed setting"
+    );
 }
