@@ -78,7 +78,8 @@ def test_a_short_run_writes_the_run_directory(tmp_path: Path, preset: str) -> No
     saved = Config.from_toml((run_dir / "config.toml").read_text())
     assert saved == result.config
     assert saved.walker == pmrl.Walker(config=config.walker).config
-    assert saved.walker.items() >= config.walker.items()
+    settings = {key: value for key, value in config.walker.items() if key != "preset"}
+    assert saved.walker.items() >= settings.items(), "the resolved table names no preset"
     assert (saved.learner, saved.schedule, saved.trial) == (
         config.learner,
         config.schedule,
@@ -286,4 +287,4 @@ def test_the_initial_policy_is_u_zero_and_the_robot_falls_with_it() -> None:
     walker = pmrl.Walker(config=config.walker)
     outcome = run_trial(walker, pmrl.PoincareLearner(config.learner), seed=reset_seed(0, 1))
     assert outcome.fell and not outcome.success
-    assert outcome.duration_s < config.walker["time_limit_s"]
+    assert outcome.duration_s < walker.config["time_limit_s"]
