@@ -1,6 +1,7 @@
 """Writes docs/settings.md, the table of every walker key, from the one declaration of each
-setting in Rust (``pmrl.Walker.config_info()`` and ``pmrl.Walker.default_config(preset)``), so
-that the documented keys, units and defaults cannot drift from the code.
+setting in Rust (``pmrl.Walker.config_info()``, ``config_ranges()`` and
+``default_config(preset)``), so that the documented keys, units, ranges and defaults cannot drift
+from the code.
 
 Usage: ``python scripts/settings_doc.py [OUT]`` (default ``docs/settings.md``);
 ``tests/test_settings.py`` checks that the committed file is what this writes.
@@ -25,10 +26,12 @@ A walker table sets only what differs from the defaults (the paper's simulation,
 name the Rust preset it starts from with `preset = "robot"` (the paper's robot protocol, §IV,
 run against the simulator); the `robot` column shows the values that preset changes. A run's
 `config.toml` lists every key, resolved. A value outside its range is refused with a
-ValueError that names the key, the value and the range.
+ValueError that names the key, the value and the range; a few relations are checked on top
+(`min_swing_s` below half of `period_s`, half a period longer than `plant.timestep_s`, at most
+3.6e6 time steps per trial, the plant's geometry).
 
-| key | unit | default | `robot` | meaning |
-|---|---|---|---|---|
+| key | unit | default | `robot` | accepted | meaning |
+|---|---|---|---|---|---|
 """
 
 
@@ -40,13 +43,16 @@ def _cell(value: object) -> str:
 def table() -> str:
     """The Markdown of docs/settings.md."""
     info = pmrl.Walker.config_info()
+    accepted = pmrl.Walker.config_ranges()
     simulation = pmrl.Walker.default_config()
     robot = pmrl.Walker.default_config("robot")
     rows = []
     for key, (unit, doc) in info.items():
         differs = _cell(robot[key]) if robot[key] != simulation[key] else ""
-        meaning = doc.replace("|", "\\|")
-        rows.append(f"| `{key}` | {unit} | {_cell(simulation[key])} | {differs} | {meaning} |")
+        meaning, values = (text.replace("|", "\\|") for text in (doc, accepted[key]))
+        rows.append(
+            f"| `{key}` | {unit} | {_cell(simulation[key])} | {differs} | {values} | {meaning} |"
+        )
     return HEADER + "\n".join(rows) + "\n"
 
 

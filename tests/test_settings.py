@@ -67,7 +67,9 @@ def test_the_robot_preset_differs_from_the_simulation_only_in_the_section_iv_key
 
 def test_every_walker_key_is_documented_with_a_unit() -> None:
     info = pmrl.Walker.config_info()
-    assert set(info) == set(pmrl.Walker.default_config())
+    assert set(info) == set(pmrl.Walker.default_config()) == set(pmrl.Walker.config_ranges())
+    assert pmrl.Walker.config_ranges()["period_s"] == "a number in (0, 10] s"
+    assert pmrl.Walker.config_ranges()["reward"] == '"velocity_cost" or "survival"'
     for key, (unit, doc) in info.items():
         kind = isinstance(pmrl.Walker.default_config()[key], str)
         assert (unit == "") == kind, key

@@ -131,8 +131,10 @@ pub struct SettingEntry {
     pub value: ConfigValue,
     /// SI unit (`"kg"`, `"m"`, `"kg*m^2"`), `"1"` for counts and ratios, `""` for names.
     pub unit: &'static str,
-    /// The accepted values.
+    /// The accepted values (of a number; a name is checked when parsed).
     pub range: Range,
+    /// The accepted values in words, as error messages and the doc table give them.
+    pub accepted: String,
     /// What the value means and why it has its default.
     pub doc: &'static str,
 }
@@ -148,6 +150,11 @@ pub trait SettingValue: Sized + Copy {
     /// [`Error::InvalidParameter`] naming `key` for a value of the wrong type or not
     /// representable (a fractional count).
     fn from_value(key: &str, value: &ConfigValue) -> Result<Self>;
+
+    /// The accepted values in words: the range with its unit, or a kind's names.
+    fn accepted(range: Range, unit: &str) -> String {
+        range.expected(unit)
+    }
 }
 
 impl SettingValue for f64 {
@@ -235,6 +242,7 @@ macro_rules! settings {
                     value: $crate::settings::SettingValue::to_value(self.$field),
                     unit: $unit,
                     range: $range,
+                    accepted: <$ty as $crate::settings::SettingValue>::accepted($range, $unit),
                     doc: concat!($($doc),+).trim_ascii(),
                 }, )+]
             }
@@ -310,11 +318,7 @@ macro_rules! settings {
                 for entry in self.entries() {
                     if let Some(value) = entry.value.as_number() {
                         if !entry.range.contains(value) {
-                            return Err($crate::Error::invalid(
-                                entry.key,
-                                value,
-                                &entry.range.expected(entry.unit),
-                            ));
+                            return Err($crate::Error::invalid(entry.key, value, &entry.accepted));
                         }
                     }
                 }
@@ -353,6 +357,10 @@ macro_rules! named_kind {
                 $crate::settings::ConfigValue::Text(self.name().to_owned())
             }
 
+            fn accepted(_: $crate::settings::Range, _: &str) -> String {
+                [$( concat!("\"", $text, "\"") ),+].join(" or ")
+            }
+
             fn from_value(
                 key: &str,
                 value: &$crate::settings::ConfigValue,
@@ -364,7 +372,10 @@ macro_rules! named_kind {
                     $crate::settings::ConfigValue::Text(_) => Err($crate::Error::invalid(
                         key,
                         value,
-                        &[$( concat!("\"", $text, "\"") ),+].join(" or "),
+                        &<Self as $crate::settings::SettingValue>::accepted(
+                            $crate::settings::Range::Finite,
+                            "",
+                        ),
                     )),
                     $crate::settings::ConfigValue::Number(_) => {
                         Err($crate::Error::invalid(key, value, "a name (a string)"))

@@ -116,6 +116,17 @@ impl Walker {
         Ok(dict)
     }
 
+    /// `{key: accepted values}` for every configuration key, in words ("a number in (0, 10] s",
+    /// "\"human\" or \"state_machine\""), as declared with the key.
+    #[staticmethod]
+    fn config_ranges(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let dict = PyDict::new(py);
+        for entry in WalkerConfig::default().entries() {
+            dict.set_item(entry.key, entry.accepted)?;
+        }
+        Ok(dict)
+    }
+
     /// The configuration of `preset` as a dict (numbers as float, kinds as str).
     #[staticmethod]
     #[pyo3(signature = (preset="simulation"))]

@@ -9,6 +9,7 @@
 //! feature, so trials are bit-identical to those before it.
 
 use crate::plant::MAX_HIP_IMPULSE_N_S;
+use crate::settings::Range;
 use crate::{Error, Result};
 
 /// Number of push slots of a trial.
@@ -37,6 +38,16 @@ pub(crate) const IMPULSE_DOC: &str = "Horizontal impulse of push i on the hip, N
 pub(crate) enum PushField {
     Time,
     Impulse,
+}
+
+impl PushField {
+    /// The accepted values: a time >= 0 s, an impulse of at most [`MAX_HIP_IMPULSE_N_S`].
+    pub(crate) fn range(self) -> Range {
+        match self {
+            PushField::Time => Range::AtLeast(0.0),
+            PushField::Impulse => Range::Closed(-MAX_HIP_IMPULSE_N_S, MAX_HIP_IMPULSE_N_S),
+        }
+    }
 }
 
 impl HipPushes {
@@ -88,26 +99,15 @@ impl HipPushes {
         }
     }
 
-    /// Checks every slot: a finite time ≥ 0 and a finite impulse of at most
-    /// [`MAX_HIP_IMPULSE_N_S`] in magnitude.
+    /// Checks every slot's values against their ranges ([`PushField::range`]).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming the first bad key.
     pub(crate) fn validate(&self) -> Result<()> {
-        for (slot, push) in self.0.iter().enumerate() {
-            if !(push.time_s.is_finite() && push.time_s >= 0.0) {
-                return Err(Error::invalid(
-                    &format!("push{}_time_s", slot + 1),
-                    push.time_s,
-                    "a time >= 0 s",
-                ));
-            }
-            if !(push.impulse_n_s.is_finite() && push.impulse_n_s.abs() <= MAX_HIP_IMPULSE_N_S) {
-                return Err(Error::invalid(
-                    &format!("push{}_impulse_n_s", slot + 1),
-                    push.impulse_n_s,
-                    "an impulse of at most 10 N·s in magnitude",
-                ));
+        for (key, unit, _, slot, field) in Self::keys() {
+            let value = self.get(slot, field);
+            if !field.range().contains(value) {
+                return Err(Error::invalid(&key, value, &field.range().expected(unit)));
             }
         }
         Ok(())

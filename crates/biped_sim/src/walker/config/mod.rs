@@ -42,6 +42,9 @@ pub struct ConfigEntry {
     pub value: ConfigValue,
     /// SI unit, `"1"` for counts and ratios, `""` for names.
     pub unit: &'static str,
+    /// The accepted values in words (a range with its unit, or the names of a kind); the
+    /// relations between settings are checked on top (see [`WalkerConfig::validate`]).
+    pub accepted: String,
     /// What it means and why it has its default.
     pub doc: &'static str,
 }
@@ -53,6 +56,7 @@ impl ConfigEntry {
             key: format!("{prefix}{}", entry.key),
             value: entry.value,
             unit: entry.unit,
+            accepted: entry.accepted,
             doc: entry.doc,
         }
     }
@@ -149,6 +153,7 @@ impl WalkerConfig {
                 key,
                 value: ConfigValue::Number(self.pushes.get(slot, field)),
                 unit,
+                accepted: field.range().expected(unit),
                 doc,
             }),
         );
