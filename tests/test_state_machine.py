@@ -50,6 +50,7 @@ def pd_law(targets, angles, rates, stance):
 
 def test_per_tick_binding_is_the_pd_law_on_its_targets_and_walks_the_robot_start():
     walker = pmrl.Walker(preset="robot")
+    fall_height_m = walker.config["fall_height_m"]
     q, qd = walker.start_state(0)
     sim = pmrl.BipedSim(dict(walker.params))
     sim.set_state(q, qd)
@@ -66,7 +67,7 @@ def test_per_tick_binding_is_the_pd_law_on_its_targets_and_walks_the_robot_start
         if touchdown:
             stances.append(machine.stance)
         sim.step(torques)
-        assert sim.hip_height() > 0.38, "the state machine walks its six steps without a fall"
+        assert sim.hip_height() > fall_height_m, "the state machine walks six steps, no fall"
     assert stances == ["right", "left"] * 3
     # The simulated walker's reset runs the same six steps; its first section comes after them.
     assert walker.reset(0).time > sim.time

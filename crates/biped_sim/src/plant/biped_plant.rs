@@ -42,9 +42,10 @@ const LINK_COUNT: usize = 6;
 ///
 /// ```
 /// use biped_sim::plant::{BipedParams, BipedPlant};
+/// use biped_sim::walker::FALL_HEIGHT_M;
 /// let mut plant = BipedPlant::new(BipedParams::default(), false)?;
 /// plant.step(&[0.0; 4])?;
-/// assert!(plant.hip_height_m() > 0.38);
+/// assert!(plant.hip_height_m() > FALL_HEIGHT_M);
 /// # Ok::<(), biped_sim::Error>(())
 /// ```
 pub struct BipedPlant {
