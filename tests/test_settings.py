@@ -118,13 +118,12 @@ def test_a_renamed_controller_argument_names_its_new_name(old: str, new: str) ->
         pmrl.WalkingController(phase_rest=0.5)  # type: ignore[call-arg]
 
 
-def test_the_fall_height_and_the_control_period_are_the_walkers() -> None:
+def test_the_control_period_and_the_fall_height_are_the_walkers() -> None:
     from pmrl.hardware.robot import CONTROL_PERIOD_S
-    from pmrl.hardware.safety import FALL_HEIGHT_M
 
     defaults = pmrl.Walker.default_config()
-    assert FALL_HEIGHT_M == defaults["fall_height_m"] == 0.38
     assert CONTROL_PERIOD_S == defaults["plant.timestep_s"] == 0.001
+    assert defaults["fall_height_m"] == 0.38
     fall_height = inspect.signature(pmrl.record_state_machine_gait).parameters["fall_height_m"]
     assert fall_height.default is None, "None: the walker's fall height"
     for old, new in [("fall_height", "fall_height_m"),

@@ -21,7 +21,6 @@ import dataclasses
 import logging
 import math
 
-from pmrl._core import Walker
 from pmrl.hardware.protocol import SensorFrame, seq_after
 
 LOG = logging.getLogger("pmrl.hardware")
@@ -30,9 +29,8 @@ LOG = logging.getLogger("pmrl.hardware")
 JOINT_NAMES = ("hip_L", "knee_L", "hip_R", "knee_R")
 """Joint order of every array of joint values."""
 
-FALL_HEIGHT_M: float = Walker.default_config()["fall_height_m"]
-"""Body (hip) height below which the robot has fallen (paper §II-D: 0.38 m): the walker's
-``fall_height_m`` default, declared once in Rust."""
+FALL_HEIGHT_M = 0.38
+"""Body (hip) height below which the robot has fallen (paper §II-D)."""
 
 SAFE_TORQUES = (0.0, 0.0, 0.0, 0.0)
 """What the host commands when it stops: no torque (the robot's motors go limp)."""
