@@ -23,12 +23,14 @@ import dataclasses
 import logging
 from collections.abc import Callable, Sequence
 
+from pmrl._core import Walker
 from pmrl.hardware.description import RobotDescription
 from pmrl.hardware.protocol import SensorFrame
 from pmrl.hardware.safety import JOINT_NAMES, LOG, SAFE_TORQUES
 
-CONTROL_PERIOD_S = 0.001
-"""The robot's control tick (1 kHz): one SENSOR frame per tick."""
+CONTROL_PERIOD_S: float = Walker.default_config()["plant.timestep_s"]
+"""The robot's control tick (1 kHz): one SENSOR frame per tick; the walker's ``plant.timestep_s``
+default, the one setting the trial engine also ticks at."""
 
 Recorder = Callable[[bytes, bytes], None]
 """Called with (b"R", bytes) for every frame received and (b"H", bytes) for every frame sent

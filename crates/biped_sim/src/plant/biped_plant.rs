@@ -42,9 +42,10 @@ const LINK_COUNT: usize = 6;
 ///
 /// ```
 /// use biped_sim::plant::{BipedParams, BipedPlant};
+/// use biped_sim::walker::FALL_HEIGHT_M;
 /// let mut plant = BipedPlant::new(BipedParams::default(), false)?;
 /// plant.step(&[0.0; 4])?;
-/// assert!(plant.hip_height_m() > 0.38);
+/// assert!(plant.hip_height_m() > FALL_HEIGHT_M);
 /// # Ok::<(), biped_sim::Error>(())
 /// ```
 pub struct BipedPlant {
@@ -355,7 +356,8 @@ impl BipedPlant {
         [self.qd[0], self.qd[1]]
     }
 
-    /// Body height: the hip's height above the ground, m (the trial ends below 0.38 m).
+    /// Body height: the hip's height above the ground, m (the trial ends below the walker's
+    /// `fall_height_m`).
     pub fn hip_height_m(&self) -> f64 {
         self.q[1]
     }
