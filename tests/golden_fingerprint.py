@@ -61,7 +61,9 @@ def _result(result: Any) -> dict[str, Any]:
 def walker_fingerprint(preset: str) -> dict[str, list[dict[str, Any]]]:
     """For every action plan and reset seed of ``preset``: the reset's and each option's
     results, until the trial ends or :data:`MAX_OPTIONS`."""
-    walker = pmrl.Walker(config=pmrl.load_config(preset).walker)
+    # The walker presets declared in Rust (the robot's with §IV's survival reward, as recorded),
+    # not the TOML presets, whose learning choices (the robot's eq. 12 reward) may change.
+    walker = pmrl.Walker(preset={"sim": "simulation", "robot": "robot"}[preset])
     out: dict[str, list[dict[str, Any]]] = {}
     for plan, (kind, a, b) in ACTION_PLANS[preset].items():
         for seed in RESET_SEEDS:

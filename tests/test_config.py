@@ -68,14 +68,16 @@ def test_robot_preset_is_the_paper_section_iv() -> None:
     assert config.learner.policy_metric == (2500.0, 90.0)
     assert config.schedule == LinearDecaySigma.for_robot()
     assert config.trial.n_trials == 100
-    assert config.walker == {"preset": "robot"}, "the robot protocol is declared in Rust"
+    # The robot protocol is declared in Rust; the preset changes only the reward (eq. 12 instead
+    # of §IV's survival reward, docs/deviations.md).
+    assert config.walker == {"preset": "robot", "reward": "velocity_cost"}
     walker = pmrl.Walker(config=config.walker).config
     assert walker["step_limit"] == 30
     assert walker["state_machine_steps"] == 6
     assert walker["period_s"] == 0.84
     assert walker["phase_reset_rad"] == 0.3
-    assert walker["reward"] == "survival"
-    assert walker["survival_reward"] == 0.1
+    assert walker["reward"] == "velocity_cost"
+    assert pmrl.Walker.default_config("robot")["reward"] == "survival"
     assert (walker["pattern"], walker["action"]) == ("state_machine", "knee")
 
 
@@ -254,9 +256,13 @@ def test_every_field_has_help_text() -> None:
         assert all(text.strip() for text in field_help(section).values()), section
 
 
-@pytest.mark.parametrize(("preset", "walker_preset"), [("sim", "simulation"), ("robot", "robot")])
+@pytest.mark.parametrize(
+    ("preset", "walker_preset", "changed"),
+    [("sim", "simulation", {}), ("robot", "robot", {"reward": "velocity_cost"})],
+)
 def test_preset_walker_tables_resolve_to_the_walkers_own_presets(
-    preset: str, walker_preset: str
+    preset: str, walker_preset: str, changed: dict[str, str]
 ) -> None:
+    """A preset is its walker preset with only the keys it changes (robot: the reward)."""
     resolved = pmrl.Walker(config=load_config(preset).walker).config
-    assert resolved == pmrl.Walker.default_config(walker_preset)
+    assert resolved == {**pmrl.Walker.default_config(walker_preset), **changed}

@@ -166,7 +166,7 @@ def test_fall_and_survival_terms():
     assert info["reward_fall"] == -1.0
     parts = info["reward_velocity"] + info["reward_torque"] + info["reward_fall"]
     assert parts == pytest.approx(reward, rel=1e-12)
-    robot = PoincareWalkerEnv("robot")
+    robot = PoincareWalkerEnv("robot", reward="survival")  # §IV's reward
     robot.reset(seed=0)
     _, reward, _, _, info = robot.step(np.zeros(1))
     assert info["section"] is not None
@@ -218,7 +218,7 @@ def test_biped_clips_actions_and_refuses_survival():
     _, _, _, _, info = env.step(np.array([5.0, -5.0, 0.5, 0.0]))
     np.testing.assert_array_equal(info["torques"], [1.0, -1.0, 0.5, 0.0])
     with pytest.raises(ValueError, match="velocity_cost"):
-        BipedEnv("robot")
+        BipedEnv("robot", reward="survival")
 
 
 @pytest.mark.parametrize("env_class", [PoincareWalkerEnv, BipedEnv])

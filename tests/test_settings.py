@@ -22,9 +22,15 @@ from pmrl.config import PRESETS, preset_dict
 BEFORE = Path(__file__).parent / "data" / "resolved_walker_tables_before_issue_13.json"
 
 
+CHANGED_SINCE = {"robot": {"reward": "velocity_cost"}}
+"""Preset keys changed on purpose after the tables were recorded: the robot's eq. 12 reward
+(issue 14, docs/deviations.md, round 3)."""
+
+
 @pytest.mark.parametrize("preset", PRESETS)
 def test_a_preset_resolves_to_exactly_the_walker_it_gave_before(preset: str) -> None:
-    before: dict[str, Any] = json.loads(BEFORE.read_text("utf-8"))[preset]
+    recorded: dict[str, Any] = json.loads(BEFORE.read_text("utf-8"))[preset]
+    before = {**recorded, **CHANGED_SINCE.get(preset, {})}
     after = dict(pmrl.Walker(config=load_config(preset).walker).config)
     assert after == before
     assert [type(value) for value in after.values()] == [type(before[k]) for k in after]
