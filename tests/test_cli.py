@@ -147,6 +147,12 @@ USER_MISTAKES = {
                                         "none.toml: No such file or directory"),
     "robot-train unknown key": (
         lambda t: [*ROBOT, "--config", bad_toml(t, "[learner]\nbogus = 1\n")], "learner.bogus"),
+    "robot-train missing description": (
+        lambda t: [*ROBOT, "--robot-description", str(t / "none.toml")],
+        "--robot-description"),
+    "robot-train bad description": (
+        lambda t: [*ROBOT, "--robot-description", bad_toml(t, "foot_radius_m = -1.0\n")],
+        "--robot-description"),
     "sim-robot --loss 7": (lambda t: ["sim-robot", "--loss", "7"], "loss = 7.0"),
     "sim-robot --watchdog-ms x": (lambda t: ["sim-robot", "--watchdog-ms", "x"],
                                   "invalid float value: 'x'"),

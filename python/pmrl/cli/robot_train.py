@@ -29,6 +29,10 @@ def add_robot_train(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--key-file", metavar="FILE",
                         help="key shared with the robot, for HMAC-SHA256 on every frame "
                              "(default: $PMRL_ROBOT_KEY if set, else no MAC)")
+    parser.add_argument("--robot-description", metavar="FILE",
+                        help="the robot's description TOML (link lengths, fall height, limits; "
+                             "template: examples/robot_description.toml); default: the simulated "
+                             "robot of the walker table")
     parser.set_defaults(setup=robot_train)
 
 
@@ -39,18 +43,25 @@ COMMANDS = {"robot-train": add_robot_train}
 def robot_train(args: argparse.Namespace) -> Body:
     """Checks the parsed ``args`` of ``pmrl robot-train`` and returns the run (see
     :func:`pmrl.cli.frame.run_command`): its lost links and safety trips end in one line."""
+    from pmrl.hardware.description import RobotDescription
     from pmrl.hardware.robot_train import LINK_ERRORS, OperatorAbsent, robot_train
     from pmrl.hardware.session import load_key
 
     refuse_configuration_with_resume(args)
     config = None if args.resume is not None else config_of(args)
+    description = None
+    if args.robot_description is not None:
+        try:
+            description = RobotDescription.load(args.robot_description)
+        except (OSError, ValueError, TypeError) as error:
+            raise CommandError(f"--robot-description {args.robot_description}: {error}") from None
 
     def run() -> Any:
         try:
             return robot_train(
                 args.robot, config, out_dir=args.out, run_name=args.run_name, resume=args.resume,
                 auto_reset=args.auto_reset, retries=args.retries, progress=True,
-                key=load_key(args.key_file),
+                key=load_key(args.key_file), description=description,
             )
         except OperatorAbsent as error:
             print()  # end the prompt's line
