@@ -12,8 +12,7 @@ only when a figure is drawn, as the names below load their module on first use.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from pmrl._lazy import lazy_exports
 
 _EXPORTS = {
     "ReportFiles": "pmrl.figures.curves",
@@ -24,10 +23,4 @@ _EXPORTS = {
 }
 
 __all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str) -> Any:
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'pmrl.figures' has no attribute {name!r}")
-    return getattr(importlib.import_module(module), name)
+__getattr__ = lazy_exports(__name__, _EXPORTS)

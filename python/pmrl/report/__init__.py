@@ -17,8 +17,7 @@ are re-exported here; this package adds the figures that read whole runs.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from pmrl._lazy import lazy_exports
 
 _EXPORTS = {
     "ReportFiles": "pmrl.figures.curves",
@@ -34,10 +33,4 @@ _EXPORTS = {
 }
 
 __all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str) -> Any:
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'pmrl.report' has no attribute {name!r}")
-    return getattr(importlib.import_module(module), name)
+__getattr__ = lazy_exports(__name__, _EXPORTS)
