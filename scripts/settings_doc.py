@@ -24,7 +24,9 @@ not edit by hand.
 
 A walker table sets only what differs from the defaults (the paper's simulation, §III). It may
 name the Rust preset it starts from with `preset = "robot"` (the paper's robot protocol, §IV,
-run against the simulator); the `robot` column shows the values that preset changes. A run's
+run against the simulator); the `robot` column shows the values that preset changes (the
+`robot` preset file of `pmrl.load_config` then sets `reward = "velocity_cost"` on top, see
+docs/deviations.md). A run's
 `config.toml` lists every key, resolved. A value outside its range is refused with a
 ValueError that names the key, the value and the range; a few relations are checked on top
 (`min_swing_s` below half of `period_s`, half a period longer than `plant.timestep_s`, at most
