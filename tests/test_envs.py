@@ -273,3 +273,20 @@ def test_render_draws_the_robot(env_class):
     blue = (frame[:, :, 2] > 150) & (frame[:, :, 0] < 80)
     assert blue.sum() > 100
     assert env_class().render() is None
+
+
+def test_biped_torques_past_the_plants_speed_bound_end_the_episode_as_a_fall():
+    """±3 N·m on every joint, flipped every 30 ms, spins the light shins past 200 rad/s within
+    0.1 s: the plant refuses that state, and the episode ends there with the fall penalty
+    instead of an exception (a learner's random actions do this, e.g. SAC's first steps)."""
+    env = BipedEnv()
+    env.reset(seed=0)
+    for k in range(50):
+        action = np.full(4, 3.0 if (k // 3) % 2 else -3.0)
+        _, reward, terminated, truncated, info = env.step(action)
+        if terminated:
+            break
+    assert terminated and not truncated
+    assert "speed" in info["diverged"] and reward == info["reward_fall"] == -1.0
+    with pytest.raises(ValueError, match="expected finite values"):
+        env.step(np.array([np.nan, 0.0, 0.0, 0.0]))

@@ -87,7 +87,11 @@ class BipedEnv(gym.Env[NDArray[np.float64], NDArray[np.float64]]):
     ``options={"walker_seed": s}``).
 
     ## Episode End
-    - Termination: the hip drops below ``fall_height_m`` (0.38 m).
+    - Termination: the hip drops below ``fall_height_m`` (0.38 m), or the torques drive a joint
+      or the hip past the plant's physical speed bound (``plant.max_joint_speed_rad_s``, 200
+      rad/s; ``plant.max_hip_speed_m_s``): that step pays ``fall_penalty``, as a fall, and
+      ``info["diverged"]`` says why (a light shin under ±3 N·m bang-bang torques gets there
+      within 0.1 s; a robot's own speed limits would stop it).
     - Truncation: ``time_limit_s`` of simulated time (15 s for ``sim``: 1,500 steps at the
       default frame skip). The step limit of the option level does not apply (no touchdowns are
       counted without the walking controller).
@@ -95,7 +99,8 @@ class BipedEnv(gym.Env[NDArray[np.float64], NDArray[np.float64]]):
     ## Info
     ``time_s``, ``ticks`` (1 ms plant steps in this step), ``discount`` (γ^ticks),
     ``discounted_reward``, ``hip_position``, ``distance_m`` (hip x minus its start), ``torques``
-    (N·m applied at the last tick) and the reward terms.
+    (N·m applied at the last tick), the reward terms and ``diverged`` (None, or why the plant
+    refused its state: the episode's end, see above).
 
     ## Arguments
     ``gymnasium.make("pmrl/Biped-v0", preset="sim", control="torque", frame_skip=10,
@@ -184,13 +189,20 @@ class BipedEnv(gym.Env[NDArray[np.float64], NDArray[np.float64]]):
                 f"action of shape {command.shape}: expected shape (4,) "
                 "([hip_L, knee_L, hip_R, knee_R])"
             )
+        if not np.all(np.isfinite(command)):
+            raise ValueError(f"action = {command.tolist()}: expected finite values")
         command = np.clip(command, -self.action_bound, self.action_bound)
-        if self.control == "torque":
-            result = self.walker.step_torques(command, ticks=self.frame_skip)
-        else:
-            result = self.walker.step_pd(
-                command, self.position_gain, self.velocity_gain, ticks=self.frame_skip
-            )
+        try:
+            if self.control == "torque":
+                result = self.walker.step_torques(command, ticks=self.frame_skip)
+            else:
+                result = self.walker.step_pd(
+                    command, self.position_gain, self.velocity_gain, ticks=self.frame_skip
+                )
+        except ValueError as error:
+            # The command is finite and within its bound, so what the plant refused is the
+            # state it reached: a speed beyond its physical bound. The episode ends as a fall.
+            return self._diverged(str(error))
         self._last = result
         return (
             _observation(result),
@@ -199,6 +211,25 @@ class BipedEnv(gym.Env[NDArray[np.float64], NDArray[np.float64]]):
             result.timed_out,
             self._info(result),
         )
+
+    def _diverged(
+        self, reason: str
+    ) -> tuple[NDArray[np.float64], float, bool, bool, dict[str, Any]]:
+        """The terminal step of an episode whose plant left its physical bounds: the last state
+        observed, the fall penalty, ``info["diverged"]`` = ``reason``."""
+        last = self._last
+        assert last is not None, "reset() sets the first result"
+        penalty = float(self.walker.config["fall_penalty"])
+        info = {
+            **self._info(last),
+            "ticks": 0,
+            "discounted_reward": penalty,
+            "reward_velocity": 0.0,
+            "reward_torque": 0.0,
+            "reward_fall": penalty,
+            "diverged": reason,
+        }
+        return _observation(last), penalty, True, False, info
 
     def render(self) -> NDArray[np.uint8] | None:
         if self.render_mode != "rgb_array" or self._last is None:
@@ -220,6 +251,7 @@ class BipedEnv(gym.Env[NDArray[np.float64], NDArray[np.float64]]):
             "reward_velocity": result.reward_velocity,
             "reward_torque": result.reward_torque,
             "reward_fall": result.reward_fall,
+            "diverged": None,
         }
 
 
