@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from pmrl._lazy import lazy_exports
 
-_EXPORTS = {
+EXPORTS = {
     "ReportFiles": "pmrl.figures.curves",
     "learning_curve": "pmrl.figures.curves",
     "moving_average": "pmrl.figures.curves",
@@ -22,5 +22,7 @@ _EXPORTS = {
     "value_function": "pmrl.figures.value_map",
 }
 
-__all__ = sorted(_EXPORTS)
-__getattr__ = lazy_exports(__name__, _EXPORTS)
+"""Each public name and the module it comes from (:mod:`pmrl.report` re-exports them)."""
+
+__all__ = sorted(EXPORTS)
+__getattr__ = lazy_exports(__name__, EXPORTS)

@@ -18,13 +18,10 @@ are re-exported here; this package adds the figures that read whole runs.
 from __future__ import annotations
 
 from pmrl._lazy import lazy_exports
+from pmrl.figures import EXPORTS as FIGURE_EXPORTS
 
 _EXPORTS = {
-    "ReportFiles": "pmrl.figures.curves",
-    "learning_curve": "pmrl.figures.curves",
-    "moving_average": "pmrl.figures.curves",
-    "multi_seed_curves": "pmrl.figures.curves",
-    "value_function": "pmrl.figures.value_map",
+    **FIGURE_EXPORTS,
     "report": "pmrl.report.run_report",
     "multi_seed_figures": "pmrl.report.multi_seed",
     "evaluate": "pmrl.report.evaluation",
