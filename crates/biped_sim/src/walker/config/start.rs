@@ -22,7 +22,7 @@ settings! {
         initial_phase_rad: f64 = SIMULATION_PHASE_RESET_RAD, unit "rad", range Range::FromBelow(0.0, std::f64::consts::FRAC_PI_2);
         /// Forward hip velocity of the initial state (the push that starts the gait): 0.35 m/s,
         /// about the mean speed of the pattern's gait, so that neither u = 0 nor a constant
-        /// offset walks on its own (see the README).
+        /// offset walks on its own (see docs/simulation.md).
         initial_hip_velocity_m_s: f64 = DEFAULT_INITIAL_HIP_VELOCITY_M_S, unit "m/s", range Range::Finite;
         /// Half-width of the uniform noise added to the four initial joint angles, drawn from the
         /// reset seed (0: deterministic start).
