@@ -266,3 +266,16 @@ def test_preset_walker_tables_resolve_to_the_walkers_own_presets(
     """A preset is its walker preset with only the keys it changes (robot: the reward)."""
     resolved = pmrl.Walker(config=load_config(preset).walker).config
     assert resolved == {**pmrl.Walker.default_config(walker_preset), **changed}
+
+
+def test_a_saved_config_from_before_the_later_learner_settings_loads_as_it_learned() -> None:
+    """A run directory's config written before map_forgetting and the σ settings existed: each
+    comes back at the value the run learned with (the maps at the run's own λ)."""
+    saved = load_config("sim").to_dict()
+    saved["learner"]["forgetting"] = 0.99
+    for name in ("map_forgetting", "policy_trust_region", "sigma_learning_rate",
+                 "sigma_scale_min", "sigma_scale_max", "policy_rate_sigma_ref"):
+        del saved["learner"][name]
+    learner = Config.from_dict(saved).learner
+    assert (learner.map_forgetting, learner.sigma_learning_rate) == (0.99, 0.0)
+    assert (learner.policy_trust_region, learner.policy_rate_sigma_ref) == (0.0, 0.0)

@@ -625,8 +625,14 @@ def test_a_sigma_reference_scales_the_policy_rate_by_sigma_over_it() -> None:
     np.testing.assert_array_equal(_policy_step(scaled, sigma=0.5), free)
 
 
-def test_a_checkpoint_from_before_the_sigma_reference_resumes_with_constant_alpha() -> None:
-    """A format-2 checkpoint written before ``policy_rate_sigma_ref`` existed is read with it 0."""
-    state = PoincareLearner(replace(LearnerConfig(), policy_rate_sigma_ref=0.3)).to_dict()
-    del state["config"]["policy_rate_sigma_ref"]
-    assert PoincareLearner.from_dict(state).config.policy_rate_sigma_ref == 0.0
+def test_a_checkpoint_from_before_the_later_settings_resumes_as_it_learned() -> None:
+    """A checkpoint written before map_forgetting, the trust region, the learned σ and σ_ref
+    existed is read with each at the value it learned with (the maps at the shared λ)."""
+    config = replace(LearnerConfig(), forgetting=0.99, map_forgetting=1.0,
+                     policy_trust_region=0.5, sigma_learning_rate=0.3, policy_rate_sigma_ref=0.3)
+    state = PoincareLearner(config).to_dict()
+    for name in ("map_forgetting", "policy_trust_region", "sigma_learning_rate",
+                 "sigma_scale_min", "sigma_scale_max", "policy_rate_sigma_ref"):
+        del state["config"][name]
+    restored = PoincareLearner.from_dict({**state, "format": 1}).config
+    assert restored == replace(LearnerConfig(), forgetting=0.99, map_forgetting=0.99)

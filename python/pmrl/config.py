@@ -148,6 +148,8 @@ class Config:
             table = data.get(name)
             if not isinstance(table, Mapping):
                 raise ConfigError(name, table, "a table of fields")
+            if section_type is LearnerConfig:
+                table = LearnerConfig.complete_saved(table)
             missing = [f.name for f in dataclasses.fields(section_type) if f.name not in table]
             if missing:
                 raise ConfigError(f"{name}.{missing[0]}", None, "a value (the field is missing)")

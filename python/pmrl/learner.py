@@ -27,10 +27,6 @@ CHECKPOINT_FORMAT = 2
 exploration scale) is still read, with the scale at its start; other versions are refused."""
 
 _READABLE_FORMATS = (1, 2)
-_ADDED_TO_FORMAT_2 = {"policy_rate_sigma_ref": 0.0}
-"""Config fields added after checkpoints of format 2 were first written, each with the value
-that reproduces how those checkpoints learned; a checkpoint that lacks one gets it."""
-
 _MODEL_NAMES = ("value", "policy", "map1", "map2")
 _OUTCOME_NAMES = ("outcome1", "outcome2")
 """Extra models of ``policy_gradient = "q"``: each section's option reward R and discount Γ."""
@@ -401,7 +397,7 @@ class PoincareLearner:
                 f"learner checkpoint config is a {type(config).__name__}: expected a dict of "
                 "LearnerConfig fields"
             )
-        config = {**_ADDED_TO_FORMAT_2, **config}
+        config = LearnerConfig.complete_saved(config)
         missing = [f.name for f in dataclasses.fields(LearnerConfig) if f.name not in config]
         if missing:
             raise ValueError(f"learner checkpoint config lacks {missing}: expected every field")

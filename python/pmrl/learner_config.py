@@ -34,6 +34,17 @@ POLICY_GRADIENTS = ("value", "value_cost", "q")
 """Values of :attr:`LearnerConfig.policy_gradient`."""
 
 
+_ADDED_LATER: dict[str, Any] = {
+    "map_forgetting": 0.999,  # a saved table's own forgetting when it has one (the shared λ)
+    "policy_trust_region": 0.0,
+    "sigma_learning_rate": 0.0,
+    "sigma_scale_min": 0.1,
+    "sigma_scale_max": 1.0,
+    "policy_rate_sigma_ref": 0.0,
+}
+"""Fields added after the first runs were saved, with the value such a run learned with."""
+
+
 @dataclasses.dataclass(frozen=True)
 class LearnerConfig:
     """Settings of :class:`pmrl.PoincareLearner`; validated on construction (:class:`ConfigError`).
@@ -129,6 +140,16 @@ class LearnerConfig:
     def n_actions(self) -> int:
         """Number of action components, the length of ``action_low``."""
         return len(self.action_low)
+
+    @staticmethod
+    def complete_saved(data: Mapping[str, Any]) -> dict[str, Any]:
+        """A saved ``[learner]`` table (a run's or a checkpoint's) with each field added since
+        it was written set to the value it learned with: the maps at the shared λ, no trust
+        region, no learned σ (its bounds unused), constant α."""
+        added = {k: v for k, v in _ADDED_LATER.items() if k not in data}
+        if "map_forgetting" in added and "forgetting" in data:
+            added["map_forgetting"] = data["forgetting"]
+        return {**data, **added}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> LearnerConfig:
