@@ -71,7 +71,7 @@ def receptive_fields(
             axes.set_xlabel("d [m]")
             axes.set_ylabel("ḋ [m/s]")
             axes.grid(True, color="0.92")
-    figure.suptitle(f"{title} (marker area grows with log of the sample count)", fontsize=11)
+    figure.suptitle(f"{title}\n(marker area grows with log of the sample count)", fontsize=11)
     out_png = Path(out_png)
     csv_path = write_csv(out_png.with_suffix(".csv"), fields_columns(learner.n_actions), rows)
     return ReportFiles(save_png(figure, out_png), csv_path)
