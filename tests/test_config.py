@@ -184,8 +184,11 @@ def test_ill_typed_field_in_a_toml_file_is_named(tmp_path: Path) -> None:
         ({"learner.forgetting": 1.5}, "learner.forgetting"),
         ({"learner.a_min": 1.0}, "learner.a_min"),
         ({"learner.p0": 0.0}, "learner.p0"),
+        ({"learner.policy_p0": -1.0}, "learner.policy_p0"),
         ({"learner.update_cutoff": -0.1}, "learner.update_cutoff"),
         ({"learner.value_learning_rate": 0.0}, "learner.value_learning_rate"),
+        ({"learner.policy_learning_rate": -1.0}, "learner.policy_learning_rate"),
+        ({"learner.policy_td_rate": float("nan")}, "learner.policy_td_rate"),
         ({"learner.grid_counts": [20, 0]}, "learner.grid_counts"),
         ({"learner.grid_counts": [20, 20, 20]}, "learner.grid_counts"),
         ({"learner.state_high": [0.2, -2.0]}, "learner.state_high"),
@@ -193,6 +196,8 @@ def test_ill_typed_field_in_a_toml_file_is_named(tmp_path: Path) -> None:
         ({"learner.map_metric": [2500.0, 90.0, 1600.0]}, "learner.map_metric"),
         ({"learner.action_high": [0.3]}, "learner.action_high"),
         ({"learner.action_high": [0.3, -0.7]}, "learner.action_high"),
+        ({"learner.initial_action": [0.1]}, "learner.initial_action"),
+        ({"learner.initial_action": [0.7, 0.0]}, "learner.initial_action"),
         ({"learner.action_low": [], "learner.action_high": []}, "learner.action_low"),
         ({"trial.n_trials": 0}, "trial.n_trials"),
         ({"trial.seed": -1}, "trial.seed"),
@@ -274,8 +279,11 @@ def test_a_saved_config_from_before_the_later_learner_settings_loads_as_it_learn
     saved = load_config("sim").to_dict()
     saved["learner"]["forgetting"] = 0.99
     for name in ("map_forgetting", "policy_trust_region", "sigma_learning_rate",
-                 "sigma_scale_min", "sigma_scale_max", "policy_rate_sigma_ref"):
+                 "sigma_scale_min", "sigma_scale_max", "policy_rate_sigma_ref", "policy_td_rate",
+                 "policy_p0", "initial_action"):
         del saved["learner"][name]
     learner = Config.from_dict(saved).learner
     assert (learner.map_forgetting, learner.sigma_learning_rate) == (0.99, 0.0)
     assert (learner.policy_trust_region, learner.policy_rate_sigma_ref) == (0.0, 0.0)
+    assert (learner.policy_td_rate, learner.policy_p0) == (0.0, learner.p0)
+    assert learner.initial_action == ()

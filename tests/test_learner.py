@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from pmrl import LearnerConfig, PoincareLearner, SectionTransition
+from pmrl import LearnerConfig, LearnStep, PoincareLearner, SectionTransition
 from pmrl._core import RFWR
 
 ONE_FIELD = LearnerConfig(
@@ -592,8 +592,11 @@ def test_each_model_family_forgets_with_its_own_lambda() -> None:
     assert [model.forgetting for model in models] == [1.0] * 4
 
 
-def _policy_step(config: LearnerConfig, sigma: float) -> NDArray[np.float64]:
-    """eq. 19's step for one transition, after giving V and the map a slope to climb."""
+def _learn_with_a_slope(
+    config: LearnerConfig, sigma: float
+) -> tuple[LearnStep, NDArray[np.float64]]:
+    """One transition's updates, after giving V and the map a slope to climb, with A(x) before
+    them."""
     x, u, x_next = np.array([0.0, 0.1]), np.array([0.05, -0.05]), np.array([0.01, 0.2])
     learner = PoincareLearner(config)
     for _ in range(30):
@@ -601,8 +604,14 @@ def _policy_step(config: LearnerConfig, sigma: float) -> NDArray[np.float64]:
         learner.value_model.update(np.array([0.01, 0.1]), [0.0])
     for du in (-0.05, 0.0, 0.05):
         learner.poincare_maps[0].update(np.array([0.0, 0.1, du, -du]), [0.01, 0.2 + du])
+    mean = np.asarray(learner.policy_model.predict(x))
     transition = SectionTransition(x, 0, u, 0.1, 0.9, x_next, fell=False, sigma=sigma)
-    return np.array(learner.learn(transition).policy_step)
+    return learner.learn(transition), mean
+
+
+def _policy_step(config: LearnerConfig, sigma: float) -> NDArray[np.float64]:
+    """eq. 19's step for one transition, after giving V and the map a slope to climb."""
+    return np.array(_learn_with_a_slope(config, sigma)[0].policy_step)
 
 
 def test_the_trust_region_bounds_each_policy_step_by_kappa_sigma() -> None:
@@ -625,14 +634,67 @@ def test_a_sigma_reference_scales_the_policy_rate_by_sigma_over_it() -> None:
     np.testing.assert_array_equal(_policy_step(scaled, sigma=0.5), free)
 
 
+def test_a_td_rate_adds_the_actor_critic_step_to_eq_19() -> None:
+    """α_δ > 0: the step is eq. 19's plus α_δ·δ·(u − A(x)), δ the option's TD error and A(x)
+    the mean before the update; with α = 0 it is that term alone."""
+    config = replace(ONE_FIELD, policy_learning_rate=50.0)
+    eq19 = _policy_step(config, sigma=0.02)
+    u = np.array([0.05, -0.05])
+    for alpha in (50.0, 0.0):
+        step, mean = _learn_with_a_slope(
+            replace(config, policy_learning_rate=alpha, policy_td_rate=3.0), sigma=0.02
+        )
+        actor_critic = 3.0 * step.td_error * (u - mean)
+        assert np.abs(actor_critic).max() > 1e-3, "the TD term is not negligible here"
+        expected = actor_critic + (eq19 if alpha else 0.0)
+        np.testing.assert_allclose(step.policy_step, expected, rtol=1e-12, atol=1e-15)
+
+
+def test_a_small_policy_p0_holds_the_policy_feedback_slopes_near_zero() -> None:
+    """policy_p0 is the prior of A(x) alone (V and the maps keep p0). Targets that rise along d
+    at 10 rad/m: at the shared p0 = 1e4 the field's slope learns them; at policy_p0 = 0.1 the
+    ridge prior, kept by the wind-up guard, holds it under a tenth of that while the intercept
+    still learns the targets' mean."""
+    slopes, intercepts = [], []
+    for policy_p0 in (1.0e4, 0.1):
+        learner = PoincareLearner(replace(ONE_FIELD, policy_p0=policy_p0))
+        assert learner.policy_model.p0 == policy_p0
+        assert learner.value_model.p0 == learner.poincare_maps[0].p0 == 1.0e4
+        for d in np.tile(np.linspace(-0.02, 0.02, 5), 200):
+            learner.policy_model.update(np.array([d, 0.3]), [0.2 + 10.0 * d, -0.1])
+        slopes.append(learner.policy_model.slopes[0, 0, 0])
+        intercepts.append(learner.greedy([0.0, 0.3]))
+    assert abs(slopes[0] - 10.0) < 0.5
+    assert abs(slopes[1]) < 1.0
+    for intercept in intercepts:
+        np.testing.assert_allclose(intercept, [0.2, -0.1], atol=0.02)
+
+
+def test_an_initial_action_warm_starts_the_policy_mean() -> None:
+    """initial_action u₀: A(x) ≈ u₀ over the state box before any learning (the default: 0);
+    V and the maps start as without it."""
+    config = LearnerConfig()
+    warm = PoincareLearner(replace(config, initial_action=(0.25, -0.1)))
+    cold = PoincareLearner(config)
+    for x in ([0.0, 0.0], [-0.13, 0.7], [0.2, -1.0]):
+        np.testing.assert_allclose(warm.greedy(x), [0.25, -0.1], atol=1e-4)
+        np.testing.assert_array_equal(cold.greedy(x), [0.0, 0.0])
+        assert warm.value(x) == cold.value(x) == 0.0
+    assert warm.poincare_maps[0].to_bytes() == cold.poincare_maps[0].to_bytes()
+
+
 def test_a_checkpoint_from_before_the_later_settings_resumes_as_it_learned() -> None:
     """A checkpoint written before map_forgetting, the trust region, the learned σ and σ_ref
     existed is read with each at the value it learned with (the maps at the shared λ)."""
     config = replace(LearnerConfig(), forgetting=0.99, map_forgetting=1.0,
-                     policy_trust_region=0.5, sigma_learning_rate=0.3, policy_rate_sigma_ref=0.3)
+                     policy_trust_region=0.5, sigma_learning_rate=0.3, policy_rate_sigma_ref=0.3,
+                     policy_td_rate=2.0, p0=100.0, policy_p0=1.0)
     state = PoincareLearner(config).to_dict()
     for name in ("map_forgetting", "policy_trust_region", "sigma_learning_rate",
-                 "sigma_scale_min", "sigma_scale_max", "policy_rate_sigma_ref"):
+                 "sigma_scale_min", "sigma_scale_max", "policy_rate_sigma_ref", "policy_td_rate",
+                 "policy_p0", "initial_action"):
         del state["config"][name]
     restored = PoincareLearner.from_dict({**state, "format": 1}).config
-    assert restored == replace(LearnerConfig(), forgetting=0.99, map_forgetting=0.99)
+    assert restored == replace(
+        LearnerConfig(), forgetting=0.99, map_forgetting=0.99, p0=100.0, policy_p0=100.0
+    )

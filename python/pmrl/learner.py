@@ -27,6 +27,8 @@ CHECKPOINT_FORMAT = 2
 exploration scale) is still read, with the scale at its start; other versions are refused."""
 
 _READABLE_FORMATS = (1, 2)
+INITIAL_ACTION_PASSES = 3
+"""RLS passes over the policy grid's centres that fit A(x) to ``initial_action``."""
 _MODEL_NAMES = ("value", "policy", "map1", "map2")
 _OUTCOME_NAMES = ("outcome1", "outcome2")
 """Extra models of ``policy_gradient = "q"``: each section's option reward R and discount Γ."""
@@ -154,7 +156,13 @@ class PoincareLearner:
             raise TypeError(f"config = {config!r}: expected a LearnerConfig")
         c = self._config
         self._value = self._grid_model(1, c.value_metric)
-        self._policy = self._grid_model(c.n_actions, c.policy_metric, c.policy_forgetting)
+        self._policy = self._grid_model(
+            c.n_actions, c.policy_metric, c.policy_forgetting, c.policy_p0
+        )
+        if c.initial_action:
+            for _ in range(INITIAL_ACTION_PASSES):
+                for center in self._policy.centers:
+                    self._policy.update(center, c.initial_action)
         self._maps = (self._map_model(STATE_DIM), self._map_model(STATE_DIM))
         outputs = {"value": 0, "value_cost": 1, "q": 2}[c.policy_gradient]
         self._outcomes = (self._map_model(outputs), self._map_model(outputs)) if outputs else ()
@@ -248,8 +256,11 @@ class PoincareLearner:
            [sigma_scale_min, sigma_scale_max]. z is taken from the applied (clipped) action.
         5. Policy (eq. 19): a = clip(A(x)); x̂ = f_section(x, a); g = ∂V/∂x at x̂; J = ∂f/∂u at
            (x, a); A ← update(x → clip(a + α·g·J)). With ``policy_rate_sigma_ref`` σ_ref > 0,
-           α is scaled by min(1, σ/σ_ref), σ = ``transition.sigma``. With
-           ``policy_trust_region`` κ > 0 each component of the step α·g·J is first clipped to
+           α is scaled by min(1, σ/σ_ref), σ = ``transition.sigma``. With ``policy_td_rate``
+           α_δ > 0 the step gains α_δ·δ·(u − A(x)), u the applied action and A(x) the mean before
+           this call: the natural gradient of the Gaussian policy's mean with δ as the advantage,
+           the model-free actor-critic step (the paper's ref. [17]). With
+           ``policy_trust_region`` κ > 0 each component of the step is first clipped to
            ±κ·σ·exp(ℓ), the option's exploration: the model's slope is trusted only as far as
            the actions it was fitted on, and the Gaussian policy moves by at most KL = κ²/2 per
            action and update.
@@ -295,6 +306,8 @@ class PoincareLearner:
 
         nominal = np.clip(mean, self._low, self._high)
         policy_step = self._policy_rate(t.sigma) * self._ascent_direction(t.section, t.x, nominal)
+        if c.policy_td_rate > 0:
+            policy_step = policy_step + c.policy_td_rate * td_error * (t.u - mean)
         if c.policy_trust_region > 0:
             bound = c.policy_trust_region * t.sigma * scale
             policy_step = np.clip(policy_step, -bound, bound)
@@ -484,10 +497,14 @@ class PoincareLearner:
         return np.clip(np.asarray(self._policy.predict(x)), self._low, self._high)
 
     def _grid_model(
-        self, n_out: int, metric: tuple[float, ...], forgetting: float | None = None
+        self,
+        n_out: int,
+        metric: tuple[float, ...],
+        forgetting: float | None = None,
+        p0: float | None = None,
     ) -> RFWR:
         c = self._config
-        model = self._rfwr(STATE_DIM, n_out, metric, forgetting)
+        model = self._rfwr(STATE_DIM, n_out, metric, forgetting, p0)
         model.add_grid(list(c.state_low), list(c.state_high), list(c.grid_counts))
         return model
 
@@ -500,7 +517,12 @@ class PoincareLearner:
         return model
 
     def _rfwr(
-        self, n_in: int, n_out: int, metric: tuple[float, ...], forgetting: float | None = None
+        self,
+        n_in: int,
+        n_out: int,
+        metric: tuple[float, ...],
+        forgetting: float | None = None,
+        p0: float | None = None,
     ) -> RFWR:
         c = self._config
         return RFWR(
@@ -509,6 +531,6 @@ class PoincareLearner:
             np.diag(metric),
             forgetting=c.forgetting if forgetting is None else forgetting,
             a_min=c.a_min,
-            p0=c.p0,
+            p0=c.p0 if p0 is None else p0,
             update_cutoff=c.update_cutoff,
         )

@@ -41,6 +41,9 @@ _ADDED_LATER: dict[str, Any] = {
     "sigma_scale_min": 0.1,
     "sigma_scale_max": 1.0,
     "policy_rate_sigma_ref": 0.0,
+    "policy_td_rate": 0.0,
+    "policy_p0": 1.0e4,  # a saved table's own p0 when it has one (the shared prior)
+    "initial_action": (),
 }
 """Fields added after the first runs were saved, with the value such a run learned with."""
 
@@ -87,6 +90,13 @@ class LearnerConfig:
         math.exp(-0.5), "RFWR allocation threshold: new field when every activation is below it"
     )
     p0: float = setting(1.0e4, "RFWR initial inverse covariance P = p0·I of a new field")
+    policy_p0: float = setting(
+        1.0e4,
+        "p0 of the policy mean A(x) alone: P⁻¹ = I/p0 is a ridge prior on each field's local "
+        "model, and the wind-up guard keeps it for ever, so a small p0 holds the local slopes "
+        "∂A/∂x (the policy's state feedback gains) near 0 unless the targets ask for them many "
+        "times over; p0 = the shared prior by default",
+    )
     update_cutoff: float = setting(
         1.0e-3, "RFWR: fields with activation at or below this are not updated (0 = update all)"
     )
@@ -96,6 +106,12 @@ class LearnerConfig:
         (-0.3, -0.3), "lower clip of each action u (via-point shift) [rad]; sets the action count"
     )
     action_high: tuple[float, ...] = setting((0.3, 0.3), "upper clip of each action u [rad]")
+    initial_action: tuple[float, ...] = setting(
+        (),
+        "u₀ [rad], the policy mean A(x) before learning: its grid fields are fitted to u₀ "
+        "(three recursive-least-squares passes over their centres), a warm start from a known "
+        "gait; () = 0, the observed pattern itself (the paper)",
+    )
     policy_gradient: str = setting(
         "value",
         "what eq. 19 climbs: 'value' (the paper: ∂V/∂x·∂f/∂u at the predicted next state), "
@@ -114,6 +130,13 @@ class LearnerConfig:
         "the schedule, so the policy moves at full rate while it explores widely and slows as "
         "σ falls to its floor (a Robbins-Monro decay tied to exploration); 0 = constant α "
         "(the paper)",
+    )
+    policy_td_rate: float = setting(
+        0.0,
+        "α_δ: A(x) also steps by α_δ·δ·(u − A(x)), the natural gradient of the Gaussian "
+        "policy's mean with the TD error δ as the advantage (the actor-critic of the paper's "
+        "ref. [17]), added to eq. 19's step; model-free, so not biased by the map's slope, and "
+        "shrinking with σ; 0 = eq. 19 alone (the paper)",
     )
     sigma_learning_rate: float = setting(
         0.0,
@@ -144,11 +167,13 @@ class LearnerConfig:
     @staticmethod
     def complete_saved(data: Mapping[str, Any]) -> dict[str, Any]:
         """A saved ``[learner]`` table (a run's or a checkpoint's) with each field added since
-        it was written set to the value it learned with: the maps at the shared λ, no trust
-        region, no learned σ (its bounds unused), constant α."""
+        it was written set to the value it learned with: the maps at the shared λ, the policy at
+        the shared p0, no trust region, no learned σ (its bounds unused), constant α."""
         added = {k: v for k, v in _ADDED_LATER.items() if k not in data}
         if "map_forgetting" in added and "forgetting" in data:
             added["map_forgetting"] = data["forgetting"]
+        if "policy_p0" in added and "p0" in data:
+            added["policy_p0"] = data["p0"]
         return {**data, **added}
 
     @classmethod
@@ -204,7 +229,9 @@ class LearnerConfig:
             value = getattr(self, name)
             require(0 < value <= 1, name, value, "a number in (0, 1]")
         require(0 < self.a_min < 1, "a_min", self.a_min, "a number in (0, 1)")
-        require(math.isfinite(self.p0) and self.p0 > 0, "p0", self.p0, "a finite number > 0")
+        for name in ("p0", "policy_p0"):
+            value = getattr(self, name)
+            require(math.isfinite(value) and value > 0, name, value, "a finite number > 0")
         require(
             0 <= self.update_cutoff < 1, "update_cutoff", self.update_cutoff, "a number in [0, 1)"
         )
@@ -216,9 +243,15 @@ class LearnerConfig:
             self.policy_gradient,
             f"one of {list(POLICY_GRADIENTS)}",
         )
-        for name in ("value_learning_rate", "policy_learning_rate"):
+        require(
+            math.isfinite(self.value_learning_rate) and self.value_learning_rate > 0,
+            "value_learning_rate",
+            self.value_learning_rate,
+            "a finite number > 0",
+        )
+        for name in ("policy_learning_rate", "policy_td_rate"):
             value = getattr(self, name)
-            require(math.isfinite(value) and value > 0, name, value, "a finite number > 0")
+            require(math.isfinite(value) and value >= 0, name, value, "a finite number >= 0")
         require(
             math.isfinite(self.policy_trust_region) and self.policy_trust_region >= 0,
             "policy_trust_region",
@@ -258,7 +291,7 @@ class LearnerConfig:
             self.action_high,
             f"{len(self.action_low)} values, as many as action_low",
         )
-        for name in ("action_low", "action_high"):
+        for name in ("action_low", "action_high", "initial_action"):
             value = getattr(self, name)
             require(all(map(math.isfinite, value)), name, value, "finite numbers [rad]")
         require(
@@ -267,3 +300,16 @@ class LearnerConfig:
             self.action_high,
             f"each value above action_low = {list(self.action_low)}",
         )
+        if self.initial_action:
+            require(
+                len(self.initial_action) == len(self.action_low)
+                and all(
+                    lo <= u <= hi
+                    for lo, u, hi in zip(
+                        self.action_low, self.initial_action, self.action_high, strict=True
+                    )
+                ),
+                "initial_action",
+                self.initial_action,
+                f"() or {len(self.action_low)} values within action_low/high",
+            )
