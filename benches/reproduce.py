@@ -20,7 +20,9 @@ Run: python benches/reproduce.py [--preset sim] [--seeds 10 | --seeds 20-39] [--
    the time in Python (everything else, the profiler's own overhead included), and the Python
    time of the learner's ``act`` and ``learn`` per option.
 
-Writes the runs and ``bench.json`` (every number printed) under ``--out``.
+Writes the runs and ``bench.json`` (every number printed) under ``--out``. ``--table
+RUN/summary.json`` only prints a finished run's table and targets ("within" half the run's own
+trial count, read from its ``config.toml``).
 """
 
 from __future__ import annotations
@@ -208,6 +210,16 @@ def target_summary(summaries: list[pmrl.SeedSummary], first_within: int) -> dict
     }
 
 
+def _trials_of(summary_json: Path) -> int:
+    """The trial count the run of ``summary_json`` trained with, from its first seed's
+    ``config.toml`` (not ``--preset``'s, which a ``--table`` call need not give)."""
+    rows = json.loads(summary_json.read_text())
+    if not rows:
+        raise SystemExit(f"{summary_json}: no seed in it")
+    config_toml = summary_json.parent / Path(rows[0]["run_dir"]).name / "config.toml"
+    return pmrl.Config.from_toml(config_toml.read_text()).trial.n_trials
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--preset", default="sim", choices=pmrl.PRESETS)
@@ -231,7 +243,7 @@ def main() -> None:
         rows = json.loads(Path(args.table).read_text())
         done = [pmrl.SeedSummary(**row) for row in rows]
         print(seed_table(done))
-        print(target_summary(done, first_within=pmrl.load_config(args.preset).trial.n_trials // 2))
+        print(target_summary(done, first_within=_trials_of(Path(args.table)) // 2))
         return
 
     config = pmrl.load_config(args.preset, args.config)
