@@ -304,12 +304,14 @@ def test_issue_15_huge_torques_end_in_a_clear_error_not_in_1e239():
     stays at the last valid step, and further steps are refused until reset."""
     sim = pmrl.BipedSim()
     before = np.concatenate(sim.state())
-    with pytest.raises(ValueError, match="physical bound"):
+    # SimulationDiverged, a ValueError, so that an environment can end an episode on it alone.
+    assert issubclass(pmrl.SimulationDiverged, ValueError)
+    with pytest.raises(pmrl.SimulationDiverged, match="physical bound"):
         for _ in range(1000):
             sim.step([1000.0, -1000.0, 1000.0, -1000.0])
     np.testing.assert_array_equal(np.concatenate(sim.state()), before)
     assert math.isfinite(sim.energy())
-    with pytest.raises(ValueError, match="reset"):
+    with pytest.raises(pmrl.SimulationDiverged, match="reset"):
         sim.step([0.0] * 4)
     sim.reset()
     sim.step([0.0] * 4)

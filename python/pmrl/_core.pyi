@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "__version__",
+    "SimulationDiverged",
     "MinJerk",
     "detect_via_points",
     "NominalPattern",
@@ -28,6 +29,10 @@ __all__ = [
 ]
 
 __version__: str
+
+class SimulationDiverged(ValueError):
+    """The simulation left the robot's physical range (a joint or the hip faster than the
+    plant's bound) or produced a non-finite value; the state stays at the last valid step."""
 
 _Floats = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike

@@ -1,15 +1,26 @@
 //! The one place where core-crate errors become Python exceptions: [`CoreError`], converted by
 //! its `From<CoreError> for PyErr` (as polars' `PyPolarsErr`).
 //!
-//! A bad value, whether rejected at once or only found when the simulation it drives leaves
-//! the robot's physical range, becomes `ValueError` (the message names the argument, the value
-//! and what was expected); unreadable model bytes too. A call in the wrong state (an option
+//! A bad value becomes `ValueError` (the message names the argument, the value and what was
+//! expected); unreadable model bytes too. A simulation that leaves the robot's physical range
+//! (or produces a non-finite value) becomes [`SimulationDiverged`], a `ValueError` subclass, so
+//! a caller can end an episode on it without also swallowing its own bad arguments. A call in the wrong state (an option
 //! after the trial ended) and a gait the state machine could not walk become `RuntimeError`, a
 //! failed file operation `OSError`. An interrupted call re-raises the Python exception that
 //! interrupted it (see [`crate::signals`]).
 
 use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::PyErr;
+
+pyo3::create_exception!(
+    pmrl._core,
+    SimulationDiverged,
+    PyValueError,
+    "The simulation left the robot's physical range (a joint or the hip faster than the plant's \
+     bound) or produced a non-finite value. The state is left at the last valid step; reset or \
+     set the state to continue. A subclass of ValueError: the torques or parameters that drove \
+     it there are beyond anything the robot can do."
+);
 
 /// An error of a core crate, on its way to Python.
 #[derive(Debug)]
@@ -41,6 +52,9 @@ impl From<CoreError> for PyErr {
                 PyRuntimeError::new_err(err.to_string())
             }
             CoreError::Sim(Sim::Interrupted) => PyKeyboardInterrupt::new_err("interrupted"),
+            CoreError::Sim(
+                err @ (Sim::SimulationDiverged { .. } | Sim::PhysicalBoundExceeded { .. }),
+            ) => SimulationDiverged::new_err(err.to_string()),
             CoreError::Sim(other) => PyValueError::new_err(other.to_string()),
             CoreError::Rfwr(err @ Rfwr::Io { .. }) => PyOSError::new_err(err.to_string()),
             CoreError::Rfwr(other) => PyValueError::new_err(other.to_string()),

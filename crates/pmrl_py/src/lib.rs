@@ -29,6 +29,10 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add(
+        "SimulationDiverged",
+        m.py().get_type::<errors::SimulationDiverged>(),
+    )?;
     minjerk::register(m)?;
     pattern::register(m)?;
     controller::register(m)?;

@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from pmrl._core import TickResult, TickWalker
+from pmrl._core import SimulationDiverged, TickResult, TickWalker
 from pmrl.config import load_config
 from pmrl.envs._render import draw_stick_figure
 from pmrl.envs.poincare import _walker_seed
@@ -199,7 +199,7 @@ class BipedEnv(gym.Env[NDArray[np.float64], NDArray[np.float64]]):
                 result = self.walker.step_pd(
                     command, self.position_gain, self.velocity_gain, ticks=self.frame_skip
                 )
-        except ValueError as error:
+        except SimulationDiverged as error:
             # The command is finite and within its bound, so what the plant refused is the
             # state it reached: a speed beyond its physical bound. The episode ends as a fall.
             return self._diverged(str(error))
