@@ -135,7 +135,7 @@ def write_report(out: Path, docs: Path, figure: Path, command: str) -> None:
     )
     missing = [method for method in METHODS if not results.get(method)]
     not_run = (
-        f"Not run yet (no saved result under `{out}`): {', '.join(f'`{m}`' for m in missing)}.\n"
+        f"\nNot run yet (no saved result under `{out}`): {', '.join(f'`{m}`' for m in missing)}.\n"
         if missing
         else ""
     )
@@ -144,6 +144,7 @@ def write_report(out: Path, docs: Path, figure: Path, command: str) -> None:
     docs.write_text(
         DOC_TEMPLATE.format(
             command=f"python benches/baselines.py {command}".strip(),
+            recipe="\n".join(f"    python benches/baselines.py {line}" for line in RECIPE),
             table=markdown_table(results),
             not_run=not_run,
             settings=settings,
@@ -153,11 +154,27 @@ def write_report(out: Path, docs: Path, figure: Path, command: str) -> None:
     print(f"wrote {docs} and {figure}")
 
 
+RECIPE = (
+    "--methods pmrl --seeds 20-29 --budget 200",
+    "--methods cmaes-const,cmaes-linear --seeds 0-9 --budget 2000",
+    "--methods sac --seeds 0-9 --budget 300",
+    "--methods ppo --seeds 0-9 --budget 2000",
+    "--methods sac-biped --seeds 0-4 --biped-ticks 500000",
+    "--report-only",
+)
+"""The runs behind docs/baselines.md, in the order they can be run (each resumable): pmrl on
+its held-out seeds, the other methods, tuned on no seed, on seeds 0-9 (0-4 for the costly
+tick-level SAC)."""
+
 DOC_TEMPLATE = """# Baselines: how many trials do other methods need?
 
 Written by (issue 12):
 
     {command}
+
+from the saved results of (2.3 h of one process in all; 77 min here with two at a time):
+
+{recipe}
 
 Every method runs on the `sim` preset's problem and is counted by one recorder with one success
 test (issue 14): a trial succeeds when it reaches the 15 s limit without a fall at a mean forward

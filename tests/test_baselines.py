@@ -25,6 +25,7 @@ from pmrl.baselines.learner import run_learner  # noqa: E402
 from pmrl.baselines.recorder import Trial, TrialRecorder  # noqa: E402
 from pmrl.baselines.runs import Evaluation, RunResult  # noqa: E402
 from pmrl.baselines.success import mean_speed, trial_succeeds  # noqa: E402
+from pmrl.baselines.summary import seed_ranges  # noqa: E402
 from pmrl.envs import BipedEnv, PoincareWalkerEnv  # noqa: E402
 
 BENCH = Path(__file__).resolve().parents[1] / "benches" / "baselines.py"
@@ -142,7 +143,7 @@ def test_bench_runs_in_pieces_and_resumes(tmp_path, capsys):
     assert "1 runs to do (1 saved)" in out
     assert saved.stat().st_mtime_ns == stamp
     table = (tmp_path / "docs" / "baselines.md").read_text()
-    assert "| cmaes-const | 2 | 4 trials | 0/2 |" in table
+    assert "| cmaes-const | 0-1 | 4 trials | 0/2 |" in table
     assert "| cmaes-linear | 1 |" in table
     assert "images/baselines.png" in table
     assert "Not run yet" in table and "`sac`, `ppo`, `sac-biped`" in table
@@ -154,6 +155,8 @@ def test_bench_runs_in_pieces_and_resumes(tmp_path, capsys):
 def test_bench_seed_ranges():
     bench = _bench()
     assert bench._seeds("0-2,5") == [0, 1, 2, 5]
+    assert seed_ranges([5, 0, 2, 1, 7, 8]) == "0-2, 5, 7-8"
+    assert seed_ranges([20]) == "20"
 
 
 needs_sb3 = pytest.mark.skipif(

@@ -40,6 +40,19 @@ def _number(value: float, field: str) -> str:
     return f"{value:.0f}" if field == "trials" else f"{value:.1f}"
 
 
+def seed_ranges(seeds: Sequence[int]) -> str:
+    """The seeds as ranges, for the table: ``[0, 1, 2, 5]`` as ``"0-2, 5"``."""
+    parts: list[str] = []
+    ordered = sorted(set(seeds))
+    start = 0
+    for i, seed in enumerate(ordered):
+        if i + 1 == len(ordered) or ordered[i + 1] != seed + 1:
+            low = ordered[start]
+            parts.append(f"{low}" if low == seed else f"{low}-{seed}")
+            start = i + 1
+    return ", ".join(parts)
+
+
 def markdown_table(results: Mapping[str, Sequence[RunResult]]) -> str:
     """One row per method: first successful trial and first greedy success (trials, simulated
     seconds, ticks: median [min-max] over seeds), the best trial of seeds that never succeeded,
@@ -69,7 +82,8 @@ def markdown_table(results: Mapping[str, Sequence[RunResult]]) -> str:
         wall = float(np.median([r.wall_s for r in runs]))
         budget = runs[0].settings.get("budget", f"{runs[0].budget_trials} trials")
         rows.append(
-            f"| {method} | {len(runs)} | {budget} | {' | '.join(first)} | "
+            f"| {method} | {seed_ranges([r.seed for r in runs])} | {budget} | "
+            f"{' | '.join(first)} | "
             f"{' | '.join(greedy)} | {best} | {wall:.0f} |"
         )
     return header + "\n".join(rows) + "\n"
@@ -99,7 +113,8 @@ def success_rate_figure(results: Mapping[str, Sequence[RunResult]], path: Path) 
         trials = np.arange(1, length + 1)
         sums = np.array([_window_sums([t.success for t in r.trials[:length]]) for r in runs])
         rates = sums / np.minimum(trials, WINDOW_TRIALS)
-        (line,) = axes.plot(trials, np.median(rates, axis=0), label=f"{method} ({len(runs)})")
+        label = f"{method} (seeds {seed_ranges([r.seed for r in runs])})"
+        (line,) = axes.plot(trials, np.median(rates, axis=0), label=label)
         axes.fill_between(
             trials, rates.min(axis=0), rates.max(axis=0), color=line.get_color(), alpha=0.15
         )
