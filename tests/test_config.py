@@ -289,11 +289,14 @@ def test_a_saved_config_from_before_the_later_learner_settings_loads_as_it_learn
     assert learner.initial_action == ()
 
 
-def test_the_warm_start_example_is_the_sim_preset_with_two_learner_keys() -> None:
+def test_the_warm_start_example_is_the_sim_preset_with_three_learner_keys() -> None:
     """examples/warm_start.toml (docs/deviations.md, round 4) changes only what it says."""
     path = Path(__file__).parent.parent / "examples" / "warm_start.toml"
     warm, sim = load_config("sim", path), load_config("sim")
     assert warm.learner == dataclasses.replace(
-        sim.learner, initial_action=(0.5, 0.0), policy_gradient="value_cost"
+        sim.learner,
+        initial_action=(0.5, 0.0),
+        policy_gradient="value_cost",
+        policy_trust_region=0.3,
     )
     assert (warm.walker, warm.trial, warm.schedule) == (sim.walker, sim.trial, sim.schedule)
