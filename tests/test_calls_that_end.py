@@ -45,9 +45,12 @@ def floating_state_machine_walker() -> pmrl.Walker:
 def test_issue_15_a_walker_reset_stops_on_ctrl_c():
     """Issue 15: Walker({"period_s": 1e9, ...}).reset(0) spun for over 10 minutes after
     SIGINT. A long reset now raises KeyboardInterrupt soon after SIGINT, and the trial is
-    over."""
+    over. Python's own Ctrl-C handler is installed for the test: a process started in the
+    background by a shell without job control inherits SIGINT ignored, and Python then keeps
+    it ignored (so CI launched that way would see no KeyboardInterrupt at all)."""
     walker = floating_state_machine_walker()
     timer = threading.Timer(0.3, signal.raise_signal, (signal.SIGINT,))
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     start = time.monotonic()
     timer.start()
     try:
@@ -55,6 +58,7 @@ def test_issue_15_a_walker_reset_stops_on_ctrl_c():
             walker.reset(0)
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     assert time.monotonic() - start < WALL_BOUND_S
     assert walker.done
     with pytest.raises(RuntimeError, match="interrupted"):
