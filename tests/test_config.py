@@ -297,6 +297,6 @@ def test_the_warm_start_example_is_the_sim_preset_with_three_learner_keys() -> N
         sim.learner,
         initial_action=(0.5, 0.0),
         policy_gradient="value_cost",
-        policy_trust_region=0.3,
+        policy_trust_region=0.1,
     )
     assert (warm.walker, warm.trial, warm.schedule) == (sim.walker, sim.trial, sim.schedule)
