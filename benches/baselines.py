@@ -145,6 +145,7 @@ def write_report(out: Path, docs: Path, figure: Path, command: str) -> None:
         DOC_TEMPLATE.format(
             command=f"python benches/baselines.py {command}".strip(),
             recipe="\n".join(f"    python benches/baselines.py {line}" for line in RECIPE),
+            wall_h=sum(r.wall_s for rs in results.values() for r in rs) / 3600,
             table=markdown_table(results),
             not_run=not_run,
             settings=settings,
@@ -172,7 +173,7 @@ Written by (issue 12):
 
     {command}
 
-from the saved results of (2.3 h of one process in all; 77 min here with two at a time):
+from the saved results of ({wall_h:.1f} h of one process in all, each run's own wall time):
 
 {recipe}
 

@@ -210,13 +210,10 @@ def target_summary(summaries: list[pmrl.SeedSummary], first_within: int) -> dict
     }
 
 
-def _trials_of(summary_json: Path) -> int:
-    """The trial count the run of ``summary_json`` trained with, from its first seed's
+def _trials_of(summary_json: Path, first: pmrl.SeedSummary) -> int:
+    """The trial count the run of ``summary_json`` trained with, from its seed ``first``'s
     ``config.toml`` (not ``--preset``'s, which a ``--table`` call need not give)."""
-    rows = json.loads(summary_json.read_text())
-    if not rows:
-        raise SystemExit(f"{summary_json}: no seed in it")
-    config_toml = summary_json.parent / Path(rows[0]["run_dir"]).name / "config.toml"
+    config_toml = summary_json.parent / Path(first.run_dir).name / "config.toml"
     return pmrl.Config.from_toml(config_toml.read_text()).trial.n_trials
 
 
@@ -240,10 +237,12 @@ def main() -> None:
     )
     args = parser.parse_args()
     if args.table is not None:
-        rows = json.loads(Path(args.table).read_text())
-        done = [pmrl.SeedSummary(**row) for row in rows]
+        summary_json = Path(args.table)
+        done = [pmrl.SeedSummary(**row) for row in json.loads(summary_json.read_text())]
+        if not done:
+            raise SystemExit(f"{summary_json}: no seed in it")
         print(seed_table(done))
-        print(target_summary(done, first_within=_trials_of(Path(args.table)) // 2))
+        print(target_summary(done, first_within=_trials_of(summary_json, done[0]) // 2))
         return
 
     config = pmrl.load_config(args.preset, args.config)

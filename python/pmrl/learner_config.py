@@ -168,7 +168,8 @@ class LearnerConfig:
     def complete_saved(data: Mapping[str, Any]) -> dict[str, Any]:
         """A saved ``[learner]`` table (a run's or a checkpoint's) with each field added since
         it was written set to the value it learned with: the maps at the shared λ, the policy at
-        the shared p0, no trust region, no learned σ (its bounds unused), constant α."""
+        the shared p0, no trust region, no learned σ (its bounds unused), constant α, no
+        actor-critic step, no warm start."""
         added = {k: v for k, v in _ADDED_LATER.items() if k not in data}
         if "map_forgetting" in added and "forgetting" in data:
             added["map_forgetting"] = data["forgetting"]
