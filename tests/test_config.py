@@ -106,6 +106,7 @@ def test_the_discount_and_the_trial_limits_have_one_home_the_walker() -> None:
         "robust_starts",
         "robust_angle_noise_rad",
         "robust_velocity_noise_m_s",
+        "rollback_margin",
     }
 
 
@@ -202,6 +203,9 @@ def test_ill_typed_field_in_a_toml_file_is_named(tmp_path: Path) -> None:
         ({"trial.n_trials": 0}, "trial.n_trials"),
         ({"trial.seed": -1}, "trial.seed"),
         ({"trial.evaluate_every": -1}, "trial.evaluate_every"),
+        ({"trial.rollback_margin": -0.1}, "trial.rollback_margin"),
+        ({"trial.rollback_margin": float("inf")}, "trial.rollback_margin"),
+        ({"trial.rollback_margin": 0.1, "trial.evaluate_every": 0}, "trial.rollback_margin"),
     ],
 )
 def test_out_of_range_values_are_named(overrides: dict, path: str) -> None:
@@ -287,6 +291,12 @@ def test_a_saved_config_from_before_the_later_learner_settings_loads_as_it_learn
     assert (learner.policy_trust_region, learner.policy_rate_sigma_ref) == (0.0, 0.0)
     assert (learner.policy_td_rate, learner.policy_p0) == (0.0, learner.p0)
     assert learner.initial_action == ()
+
+
+def test_a_saved_config_from_before_the_rollback_runs_without_one() -> None:
+    saved = load_config("sim").to_dict()
+    del saved["trial"]["rollback_margin"]
+    assert Config.from_dict(saved).trial.rollback_margin == 0.0
 
 
 def test_the_warm_start_example_is_the_sim_preset_with_three_learner_keys() -> None:

@@ -406,8 +406,8 @@ def test_checkpoint_round_trip_is_bit_identical_and_continues_identically(gradie
 
 def test_checkpoint_formats_and_shapes_are_checked() -> None:
     state = PoincareLearner().to_dict()
-    with pytest.raises(ValueError, match="format = 3"):
-        PoincareLearner.from_dict({**state, "format": 3})
+    with pytest.raises(ValueError, match="format = 4"):
+        PoincareLearner.from_dict({**state, "format": 4})
     # Format 1 (before the learned exploration scale) is read with the scale at its start.
     old = {k: v for k, v in state.items() if k != "exploration_log_scale"}
     np.testing.assert_array_equal(
@@ -449,6 +449,10 @@ MALFORMED_STATES = {
                       ValueError, "RFWR"),
     "unknown model": (lambda state: {**state, "models": {**state["models"], "extra": b""}},
                       ValueError, r"models \['extra'\]"),
+    "kept policy of the maps' shape": (
+        lambda state: {**state, "models": {**state["models"],
+                                           "kept_policy": state["models"]["map1"]}},
+        ValueError, "model kept_policy maps 4 -> 2"),
     "scale missing": (lambda state: {k: v for k, v in state.items()
                                      if k != "exploration_log_scale"}, TypeError,
                       "exploration_log_scale is a NoneType"),
@@ -698,3 +702,34 @@ def test_a_checkpoint_from_before_the_later_settings_resumes_as_it_learned() -> 
     assert restored == replace(
         LearnerConfig(), forgetting=0.99, map_forgetting=0.99, p0=100.0, policy_p0=100.0
     )
+
+
+def test_a_kept_policy_is_restored_exactly_and_survives_the_checkpoint() -> None:
+    """The policy rollback's learner half: keep A(x), learn on, go back to the kept A(x)."""
+    learner = PoincareLearner(replace(LearnerConfig(), policy_learning_rate=0.3))
+    rollout(learner, seed=3, n_options=40)
+    assert not learner.has_kept_policy
+    with pytest.raises(ValueError, match="no policy kept"):
+        learner.restore_kept_policy()
+    states = [np.array([d, v]) for d in (-0.1, 0.0, 0.05) for v in (-0.3, 0.2, 0.6)]
+    kept_actions = [learner.greedy(x) for x in states]
+    kept_bytes = bytes(learner.policy_model.to_bytes())
+    value_before = bytes(learner.value_model.to_bytes())
+    learner.keep_policy()
+    rollout(learner, seed=4, n_options=40)
+    moved = [learner.greedy(x) for x in states]
+    assert any(not np.array_equal(b, a) for b, a in zip(moved, kept_actions, strict=True))
+    saved = PoincareLearner.from_dict(copy.deepcopy(learner.to_dict()))
+    assert saved.to_dict() == learner.to_dict()
+    for restored in (learner, saved):
+        value_learned = bytes(restored.value_model.to_bytes())
+        restored.restore_kept_policy()
+        assert bytes(restored.policy_model.to_bytes()) == kept_bytes
+        for x, a in zip(states, kept_actions, strict=True):
+            np.testing.assert_array_equal(restored.greedy(x), a)
+        # Only A goes back: V keeps what it learned after the copy was made.
+        assert bytes(restored.value_model.to_bytes()) == value_learned != value_before
+        assert restored.has_kept_policy
+    # A format-2 checkpoint (before the kept policy) is read without one.
+    old = PoincareLearner.from_dict({**PoincareLearner().to_dict(), "format": 2})
+    assert not old.has_kept_policy

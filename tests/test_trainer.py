@@ -288,3 +288,50 @@ def test_the_initial_policy_is_u_zero_and_the_robot_falls_with_it() -> None:
     outcome = run_trial(walker, pmrl.PoincareLearner(config.learner), seed=reset_seed(0, 1))
     assert outcome.fell and not outcome.success
     assert outcome.duration_s < walker.config["time_limit_s"]
+
+
+def rollback_config(n_trials: int, margin: float) -> Config:
+    """`sim` seed 0 with its full 15 s trials: its greedy return first drops more than 10 % below
+    its best successful evaluation at trial 15."""
+    return load_config(
+        "sim",
+        {"trial.n_trials": n_trials, "trial.robust_starts": 0, "trial.rollback_margin": margin},
+    )
+
+
+def test_a_drop_at_the_last_evaluation_restores_the_best_policy(tmp_path: Path) -> None:
+    plain = train(rollback_config(15, 0.0), out_dir=tmp_path, run_name="plain", progress=False)
+    rolled = train(rollback_config(15, 0.1), out_dir=tmp_path, run_name="rolled", progress=False)
+    *earlier, dropped = plain.evaluations
+    best = max((e for e in earlier if e.success), key=lambda e: e.trial_return)
+    assert dropped.trial == 15
+    assert dropped.trial_return < best.trial_return - 0.1 * abs(best.trial_return)
+    # Up to the last evaluation nothing differs: no earlier evaluation dropped that far.
+    assert rolled.evaluations[:-1] == plain.evaluations[:-1]
+    assert reproducible(read_rows(rolled.run_dir / "trials.csv")) == reproducible(
+        read_rows(plain.run_dir / "trials.csv")
+    )
+    # The final policy is the best evaluation's again: the same walk from the same start.
+    assert rolled.evaluations[-1] == dataclasses.replace(best, trial=15)
+    assert rolled.final_evaluation is not None and rolled.final_evaluation.success
+    models, plain_models = model_bytes(rolled.learner), model_bytes(plain.learner)
+    assert models["policy"] == models["kept_policy"] != plain_models["policy"]
+    assert {k: v for k, v in models.items() if k not in ("policy", "kept_policy")} == {
+        k: v for k, v in plain_models.items() if k != "policy"
+    }
+
+
+def test_a_run_with_rollbacks_resumes_bit_identically(tmp_path: Path) -> None:
+    config = rollback_config(20, 0.1)
+    whole = train(config, out_dir=tmp_path, run_name="whole", progress=False)
+    options_before_trial_17 = sum(r.options for r in whole.records[:16])
+    walker = InterruptingWalker(config, interrupt_at_option=options_before_trial_17 + 1)
+    with pytest.raises(TrainingInterrupted):
+        train(config, out_dir=tmp_path, run_name="cut", progress=False, walker=walker)
+    resumed = train(resume=tmp_path / "cut", progress=False)
+    assert resumed.learner.to_dict() == whole.learner.to_dict()
+    assert resumed.learner.has_kept_policy
+    assert resumed.evaluations == whole.evaluations
+    assert reproducible(read_rows(tmp_path / "cut" / "trials.csv")) == reproducible(
+        read_rows(tmp_path / "whole" / "trials.csv")
+    )

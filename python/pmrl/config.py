@@ -69,6 +69,13 @@ class TrialConfig:
     robust_velocity_noise_m_s: float = setting(
         0.03, "start noise of those walks on the hip velocity (initial_velocity_noise_m_s)"
     )
+    rollback_margin: float = setting(
+        0.0,
+        "policy rollback: the policy mean A(x) of the best successful greedy evaluation so far "
+        "is kept, and restored when a later evaluation's return falls more than this fraction "
+        "of |best| below the best (V and the maps keep learning); the final policy is the "
+        "restored one. 0: off (the paper)",
+    )
 
     def __post_init__(self) -> None:
         coerce_fields(self)
@@ -87,9 +94,22 @@ class TrialConfig:
             "a finite speed >= 0 m/s",
         )
         require(self.robust_starts >= 0, "robust_starts", self.robust_starts, "an integer >= 0")
-        for name in ("robust_angle_noise_rad", "robust_velocity_noise_m_s"):
+        for name in ("robust_angle_noise_rad", "robust_velocity_noise_m_s", "rollback_margin"):
             value = getattr(self, name)
             require(math.isfinite(value) and value >= 0, name, value, "a finite number >= 0")
+        require(
+            self.rollback_margin == 0 or self.evaluate_every >= 1,
+            "rollback_margin",
+            self.rollback_margin,
+            f"0 with evaluate_every = {self.evaluate_every} (a rollback needs greedy evaluations "
+            "during the run)",
+        )
+
+    @staticmethod
+    def complete_saved(data: Mapping[str, Any]) -> dict[str, Any]:
+        """A saved ``[trial]`` table with each field added since it was written set to the
+        value it ran with: no rollback."""
+        return {"rollback_margin": 0.0, **data}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> TrialConfig:
@@ -148,8 +168,8 @@ class Config:
             table = data.get(name)
             if not isinstance(table, Mapping):
                 raise ConfigError(name, table, "a table of fields")
-            if section_type is LearnerConfig:
-                table = LearnerConfig.complete_saved(table)
+            if section_type is LearnerConfig or section_type is TrialConfig:
+                table = section_type.complete_saved(table)
             missing = [f.name for f in dataclasses.fields(section_type) if f.name not in table]
             if missing:
                 raise ConfigError(f"{name}.{missing[0]}", None, "a value (the field is missing)")

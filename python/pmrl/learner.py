@@ -22,16 +22,19 @@ from pmrl.learner_config import STATE_DIM, LearnerConfig
 SECTION_NAMES = ("phi=pi/2", "phi=3pi/2")
 """Section ids as used by :class:`SectionTransition`: 0 is φ = π/2, 1 is φ = 3π/2."""
 
-CHECKPOINT_FORMAT = 2
-"""Version of the dict written by :meth:`PoincareLearner.to_dict`. Format 1 (before the learned
-exploration scale) is still read, with the scale at its start; other versions are refused."""
+CHECKPOINT_FORMAT = 3
+"""Version of the dict written by :meth:`PoincareLearner.to_dict`. Formats 1 (before the learned
+exploration scale, read with the scale at its start) and 2 (before the kept policy, read without
+one) are still read; other versions are refused."""
 
-_READABLE_FORMATS = (1, 2)
+_READABLE_FORMATS = (1, 2, 3)
 INITIAL_ACTION_PASSES = 3
 """RLS passes over the policy grid's centres that fit A(x) to ``initial_action``."""
 _MODEL_NAMES = ("value", "policy", "map1", "map2")
 _OUTCOME_NAMES = ("outcome1", "outcome2")
 """Extra models of ``policy_gradient = "q"``: each section's option reward R and discount Γ."""
+_KEPT_NAME = "kept_policy"
+"""The copy of A(x) made by :meth:`PoincareLearner.keep_policy`, when there is one."""
 
 
 def _vector(name: str, value: ArrayLike, length: int) -> NDArray[np.float64]:
@@ -170,6 +173,7 @@ class PoincareLearner:
         self._high = np.array(c.action_high)
         self._log_scale_bounds = (math.log(c.sigma_scale_min), math.log(c.sigma_scale_max))
         self._log_scale = np.clip(np.zeros(c.n_actions), *self._log_scale_bounds)
+        self._kept_policy: bytes | None = None
 
     @property
     def config(self) -> LearnerConfig:
@@ -207,6 +211,26 @@ class PoincareLearner:
         """The learned factor exp(ℓ) on the schedule's σ, per action (ones unless
         ``sigma_learning_rate > 0``); :meth:`act` explores with σ·exp(ℓ)."""
         return np.exp(self._log_scale)
+
+    @property
+    def has_kept_policy(self) -> bool:
+        """Whether :meth:`keep_policy` has made a copy of A(x) that
+        :meth:`restore_kept_policy` can go back to."""
+        return self._kept_policy is not None
+
+    def keep_policy(self) -> None:
+        """Keep a copy of the policy mean A(x) as it is now (replacing any earlier copy), for
+        :meth:`restore_kept_policy`; the trainer's policy rollback keeps the best validated
+        policy so (``trial.rollback_margin``). Part of the checkpoint."""
+        self._kept_policy = bytes(self._policy.to_bytes())
+
+    def restore_kept_policy(self) -> None:
+        """Set the policy mean A(x) back to the copy made by :meth:`keep_policy` (the copy stays
+        kept). V, the maps and the exploration scale keep what they learned since. A ValueError
+        when no copy was kept."""
+        if self._kept_policy is None:
+            raise ValueError("restore_kept_policy(): no policy kept; call keep_policy() first")
+        self._policy = RFWR.from_bytes(self._kept_policy)
 
     def value(self, x: ArrayLike) -> float:
         """V(x), the learned value of the section state x = (d [m], ḋ [m/s])."""
@@ -380,14 +404,17 @@ class PoincareLearner:
         """Checkpoint state: the config and each model's bytes; :meth:`from_dict` restores it
         bit-identically."""
         names = (*_MODEL_NAMES, *_OUTCOME_NAMES[: len(self._outcomes)])
+        models = {
+            name: bytes(model.to_bytes())
+            for name, model in zip(names, (*self._models(), *self._outcomes), strict=True)
+        }
+        if self._kept_policy is not None:
+            models[_KEPT_NAME] = self._kept_policy
         return {
             "format": CHECKPOINT_FORMAT,
             "config": self._config.to_dict(),
             "exploration_log_scale": [float(v) for v in self._log_scale],
-            "models": {
-                name: bytes(model.to_bytes())
-                for name, model in zip(names, (*self._models(), *self._outcomes), strict=True)
-            },
+            "models": models,
         }
 
     @classmethod
@@ -463,20 +490,23 @@ class PoincareLearner:
 
     def _restore_models(self, models: dict[str, bytes]) -> None:
         names = (*_MODEL_NAMES, *_OUTCOME_NAMES[: len(self._outcomes)])
-        unknown = sorted(str(name) for name in models if name not in names)
+        optional = (_KEPT_NAME,)
+        unknown = sorted(str(name) for name in models if name not in (*names, *optional))
         if unknown:
             raise ValueError(
-                f"learner checkpoint models {unknown}: expected only {names} for "
-                f"policy_gradient = {self._config.policy_gradient!r}"
+                f"learner checkpoint models {unknown}: expected only {names} (and optionally "
+                f"{optional}) for policy_gradient = {self._config.policy_gradient!r}"
             )
         missing = [name for name in names if name not in models]
         if missing:
             raise ValueError(f"learner checkpoint models lack {missing}: expected {names}")
-        restored = {name: RFWR.from_bytes(models[name]) for name in names}
+        present = (*names, *(name for name in optional if name in models))
+        restored = {name: RFWR.from_bytes(models[name]) for name in present}
         z_dim = STATE_DIM + self.n_actions
         expected_shapes = {
             "value": (STATE_DIM, 1),
             "policy": (STATE_DIM, self.n_actions),
+            _KEPT_NAME: (STATE_DIM, self.n_actions),
             "map1": (z_dim, STATE_DIM),
             "map2": (z_dim, STATE_DIM),
             "outcome1": (z_dim, self._outcomes[0].n_out if self._outcomes else 0),
@@ -492,6 +522,7 @@ class PoincareLearner:
         self._value, self._policy = restored["value"], restored["policy"]
         self._maps = (restored["map1"], restored["map2"])
         self._outcomes = tuple(restored[name] for name in names[len(_MODEL_NAMES) :])
+        self._kept_policy = models[_KEPT_NAME] if _KEPT_NAME in restored else None
 
     def _nominal_action(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.clip(np.asarray(self._policy.predict(x)), self._low, self._high)

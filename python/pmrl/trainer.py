@@ -419,7 +419,9 @@ def train(
                 )
                 clock = _lap(phases, "trials", clock)
                 if _evaluates_after(trial, limits):
-                    evaluations.append(_evaluate(walker, learner, limits, trial))
+                    evaluations.append(
+                        _evaluate_and_roll_back(walker, learner, limits, trial, evaluations)
+                    )
                 clock = _lap(phases, "evaluations", clock)
                 counts = learner.rf_counts()
                 record = TrialRecord(
@@ -541,6 +543,38 @@ def _evaluate(
     seed = reset_seed(limits.seed, trial, evaluation=True)
     outcome = run_trial(walker, learner, seed=seed, min_speed_m_s=limits.min_speed_m_s)
     return _evaluation(trial, outcome)
+
+
+def _evaluate_and_roll_back(
+    walker: Walker,
+    learner: PoincareLearner,
+    limits: TrialConfig,
+    trial: int,
+    earlier: Sequence[Evaluation],
+) -> Evaluation:
+    """The greedy evaluation after ``trial``, with the policy rollback of
+    ``trial.rollback_margin`` m > 0 applied after it.
+
+    ``best`` is the highest return of the ``earlier`` evaluations that succeeded; the learner
+    keeps the policy of each evaluation that succeeds at or above it (:meth:`PoincareLearner.
+    keep_policy`), so the kept policy is always the best one's. An evaluation whose return is
+    below best − m·|best| restores the kept policy. After the last trial the restored policy is
+    evaluated again, and that evaluation is the one returned: the final evaluation is the final
+    policy's. ``best`` is derived from the evaluations, not stored, so a resumed run rolls back
+    exactly as an uninterrupted one (the kept policy is in the learner's checkpoint).
+    """
+    evaluation = _evaluate(walker, learner, limits, trial)
+    margin = limits.rollback_margin
+    if margin == 0:
+        return evaluation
+    best = max((e.trial_return for e in earlier if e.success), default=None)
+    if evaluation.success and (best is None or evaluation.trial_return >= best):
+        learner.keep_policy()
+    elif best is not None and evaluation.trial_return < best - margin * abs(best):
+        learner.restore_kept_policy()
+        if trial == limits.n_trials:
+            return _evaluate(walker, learner, limits, trial)
+    return evaluation
 
 
 def _evaluates_after(trial: int, limits: TrialConfig) -> bool:
