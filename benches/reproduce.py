@@ -1,7 +1,7 @@
 """The paper's result, measured: u ≡ 0 falls; `pmrl reproduce` over seeds; where the time goes.
 
 Run: python benches/reproduce.py [--preset sim] [--seeds 10 | --seeds 20-39] [--trials N]
-[--jobs 2] [--out DIR] [--profile-trials 20]. Three parts:
+[--jobs 2] [--out DIR] [--profile-trials 20 (0: none)]. Four parts:
 
 1. u ≡ 0 (the nominal pattern, no learning) on a few walker resets: how long the robot walks.
 2. :func:`pmrl.reproduce` over the seeds, timed on the wall clock, with the CPU time of its
@@ -226,7 +226,9 @@ def main() -> None:
     parser.add_argument("--trials", type=int, help="trials per seed (default: the preset's)")
     parser.add_argument("--jobs", type=int, default=os.cpu_count())
     parser.add_argument("--out", default="runs/bench-reproduce")
-    parser.add_argument("--profile-trials", type=int, default=40)
+    parser.add_argument(
+        "--profile-trials", type=int, default=40, help="trials to profile (0: no profile, part 4)"
+    )
     parser.add_argument(
         "--config", help="a TOML file of overrides (e.g. a variant of the learning study)"
     )
@@ -305,7 +307,7 @@ def main() -> None:
         "share_in_walker": walker_s / run_s,
         "share_in_learner_calls": learner_s / run_s,
         "u_zero": zero,
-        **rust_share(config, args.profile_trials),
+        **(rust_share(config, args.profile_trials) if args.profile_trials > 0 else {}),
     }
     for key in (
         "wall_s",
@@ -320,7 +322,8 @@ def main() -> None:
         "learner_us_per_option",
         "learner_python_us_per_option",
     ):
-        print(f"{key}: {numbers[key]:.4g}")
+        if key in numbers:  # the profile's keys are absent with --profile-trials 0
+            print(f"{key}: {numbers[key]:.4g}")
     print(f"load average (1, 5, 15 min) before {load_before}, after {load_after}")
     (out / "bench.json").write_text(json.dumps(numbers, indent=2) + "\n")
     print(f"wrote {out / 'bench.json'}")
