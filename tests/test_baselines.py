@@ -117,6 +117,16 @@ def test_learner_row_is_pmrl_train(tmp_path):
     assert result.evaluations[-1].trial.duration_s == trained.final_walk_s
 
 
+def test_learner_row_rolls_back_as_pmrl_train(tmp_path):
+    """Seed 0's greedy return drops at trial 15 (tests/test_trainer.py): both restore the best."""
+    result = run_learner(seed=0, budget_trials=15)
+    config = pmrl.load_config("sim", {"trial.n_trials": 15, "trial.robust_starts": 0})
+    trained = pmrl.train(config, out_dir=tmp_path, progress=False)
+    returns = [e.trial.trial_return for e in result.evaluations]
+    assert returns == [e.trial_return for e in trained.evaluations]
+    assert returns[-1] == max(returns[:-1])  # the final policy is the best evaluation's again
+
+
 def test_results_round_trip_through_json(tmp_path):
     result = run_cmaes("constant", seed=0, budget_trials=3)
     path = runs.save(tmp_path, result)

@@ -545,6 +545,35 @@ def _evaluate(
     return _evaluation(trial, outcome)
 
 
+def apply_policy_rollback(
+    learner: PoincareLearner,
+    *,
+    success: bool,
+    trial_return: float,
+    best: float | None,
+    margin: float,
+) -> bool:
+    """The policy rollback (``trial.rollback_margin`` = ``margin``) after one greedy evaluation
+    that returned ``trial_return`` (``success``: it passed the success test); ``best`` is the
+    highest return of the earlier evaluations that succeeded (None: none did). Returns whether
+    the policy was restored.
+
+    An evaluation that succeeds at or above ``best`` has the learner keep its policy
+    (:meth:`PoincareLearner.keep_policy`), so the kept policy is always the best one's; one whose
+    return is below best − margin·|best| restores it (:meth:`PoincareLearner.
+    restore_kept_policy`). ``margin = 0`` does nothing.
+    """
+    if margin == 0:
+        return False
+    if success and (best is None or trial_return >= best):
+        learner.keep_policy()
+        return False
+    if best is not None and trial_return < best - margin * abs(best):
+        learner.restore_kept_policy()
+        return True
+    return False
+
+
 def _evaluate_and_roll_back(
     walker: Walker,
     learner: PoincareLearner,
@@ -552,28 +581,23 @@ def _evaluate_and_roll_back(
     trial: int,
     earlier: Sequence[Evaluation],
 ) -> Evaluation:
-    """The greedy evaluation after ``trial``, with the policy rollback of
-    ``trial.rollback_margin`` m > 0 applied after it.
+    """The greedy evaluation after ``trial``, with :func:`apply_policy_rollback` after it.
 
-    ``best`` is the highest return of the ``earlier`` evaluations that succeeded; the learner
-    keeps the policy of each evaluation that succeeds at or above it (:meth:`PoincareLearner.
-    keep_policy`), so the kept policy is always the best one's. An evaluation whose return is
-    below best − m·|best| restores the kept policy. After the last trial the restored policy is
-    evaluated again, and that evaluation is the one returned: the final evaluation is the final
-    policy's. ``best`` is derived from the evaluations, not stored, so a resumed run rolls back
-    exactly as an uninterrupted one (the kept policy is in the learner's checkpoint).
+    After the last trial a restored policy is evaluated again, and that evaluation is the one
+    returned: the final evaluation is the final policy's. ``best`` is derived from the earlier
+    evaluations, not stored, so a resumed run rolls back exactly as an uninterrupted one (the
+    kept policy is in the learner's checkpoint).
     """
     evaluation = _evaluate(walker, learner, limits, trial)
-    margin = limits.rollback_margin
-    if margin == 0:
-        return evaluation
-    best = max((e.trial_return for e in earlier if e.success), default=None)
-    if evaluation.success and (best is None or evaluation.trial_return >= best):
-        learner.keep_policy()
-    elif best is not None and evaluation.trial_return < best - margin * abs(best):
-        learner.restore_kept_policy()
-        if trial == limits.n_trials:
-            return _evaluate(walker, learner, limits, trial)
+    restored = apply_policy_rollback(
+        learner,
+        success=evaluation.success,
+        trial_return=evaluation.trial_return,
+        best=max((e.trial_return for e in earlier if e.success), default=None),
+        margin=limits.rollback_margin,
+    )
+    if restored and trial == limits.n_trials:
+        return _evaluate(walker, learner, limits, trial)
     return evaluation
 
 

@@ -3,8 +3,9 @@ option-level environment so that the same recorder counts them.
 
 The loop is ``pmrl.train``'s without its files: the same σ schedule, walker reset seeds and
 exploration generator, through :func:`pmrl.trainer.run_trial` on an
-:class:`~pmrl.envs.EnvWalker` (which gives the same trials as ``pmrl.Walker``, bit for bit), and a
-greedy trial every ``evaluate_every`` trials.
+:class:`~pmrl.envs.EnvWalker` (which gives the same trials as ``pmrl.Walker``, bit for bit), a
+greedy trial every ``evaluate_every`` trials and the preset's policy rollback after each
+(:func:`pmrl.trainer.apply_policy_rollback`).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from pmrl.config import load_config
 from pmrl.envs.adapter import EnvWalker
 from pmrl.envs.poincare import PoincareWalkerEnv
 from pmrl.learner import PoincareLearner
-from pmrl.trainer import reset_seed, run_trial
+from pmrl.trainer import apply_policy_rollback, reset_seed, run_trial
 
 EVALUATE_EVERY = 5
 """Greedy trials after every this many training trials (issue 14's greedy curve)."""
@@ -41,6 +42,7 @@ def run_learner(
     learner = PoincareLearner(config.learner)
     rng = np.random.default_rng(seed)
     evaluations = []
+    best: float | None = None
     for trial in range(1, budget_trials + 1):
         run_trial(
             EnvWalker(train_env),
@@ -51,6 +53,20 @@ def run_learner(
         )
         if trial % evaluate_every == 0 or trial == budget_trials:
             run_trial(EnvWalker(eval_env), learner, seed=reset_seed(seed, trial, evaluation=True))
+            greedy = eval_env.trials[-1]
+            restored = apply_policy_rollback(
+                learner,
+                success=greedy.success,
+                trial_return=greedy.trial_return,
+                best=best,
+                margin=config.trial.rollback_margin,
+            )
+            if greedy.success:
+                best = greedy.trial_return if best is None else max(best, greedy.trial_return)
+            if restored and trial == budget_trials:  # the final policy is the restored one
+                run_trial(
+                    EnvWalker(eval_env), learner, seed=reset_seed(seed, trial, evaluation=True)
+                )
             evaluations.append(Evaluation(after_trials=trial, trial=eval_env.trials[-1]))
     return RunResult(
         method="pmrl",
@@ -59,5 +75,9 @@ def run_learner(
         trials=tuple(train_env.trials),
         evaluations=tuple(evaluations),
         wall_s=time.perf_counter() - started,
-        settings={"preset": preset, "learner": "the preset's [learner] and [schedule]"},
+        settings={
+            "preset": preset,
+            "learner": "the preset's [learner], [schedule] and policy rollback "
+            f"(trial.rollback_margin = {config.trial.rollback_margin:g})",
+        },
     )
