@@ -39,7 +39,11 @@ def test_sim_preset_is_the_paper_section_iii_with_the_documented_deviations() ->
     assert config.learner.value_learning_rate == 0.2
     assert config.learner.n_actions == 2
     assert config.schedule == LinearDecaySigma.for_sim()
-    assert config.trial == TrialConfig(n_trials=200, seed=0, evaluate_every=5, min_speed_m_s=0.15)
+    # The paper keeps no policy: the rollback is round 5 of the learning study (docs/deviations.md).
+    assert config.trial == TrialConfig(
+        n_trials=200, seed=0, evaluate_every=5, min_speed_m_s=0.15, rollback_margin=0.1
+    )
+    assert TrialConfig().rollback_margin == 0.0
     assert config.walker == {}, "the walker's defaults are the paper's simulation"
     walker = pmrl.Walker(config=config.walker).config
     assert (walker["period_s"], walker["phase_reset_rad"]) == (0.9, 0.7)
@@ -56,7 +60,8 @@ def test_paper_preset_is_section_iii_with_every_learner_constant_of_the_paper() 
     assert paper.learner.map_metric == (2500.0, 225.0, 1600.0, 1600.0)
     assert paper.learner.policy_learning_rate == 0.2
     assert paper.learner.policy_gradient == "value"
-    assert (paper.schedule, paper.trial, paper.walker) == (sim.schedule, sim.trial, sim.walker)
+    assert paper.trial == dataclasses.replace(sim.trial, rollback_margin=0.0)
+    assert (paper.schedule, paper.walker) == (sim.schedule, sim.walker)
 
 
 def test_robot_preset_is_the_paper_section_iv() -> None:
@@ -67,7 +72,7 @@ def test_robot_preset_is_the_paper_section_iv() -> None:
     assert config.learner.n_actions == 1
     assert config.learner.policy_metric == (2500.0, 90.0)
     assert config.schedule == LinearDecaySigma.for_robot()
-    assert config.trial.n_trials == 100
+    assert (config.trial.n_trials, config.trial.rollback_margin) == (100, 0.1)
     # The robot protocol is declared in Rust; the preset changes only the reward (eq. 12 instead
     # of §IV's survival reward, docs/deviations.md).
     assert config.walker == {"preset": "robot", "reward": "velocity_cost"}
@@ -299,7 +304,7 @@ def test_a_saved_config_from_before_the_rollback_runs_without_one() -> None:
     assert Config.from_dict(saved).trial.rollback_margin == 0.0
 
 
-def test_the_warm_start_example_is_the_sim_preset_with_three_learner_keys() -> None:
+def test_the_warm_start_example_is_the_sim_preset_with_three_learner_keys_and_no_rollback() -> None:
     """examples/warm_start.toml (docs/deviations.md, round 4) changes only what it says."""
     path = Path(__file__).parent.parent / "examples" / "warm_start.toml"
     warm, sim = load_config("sim", path), load_config("sim")
@@ -309,4 +314,20 @@ def test_the_warm_start_example_is_the_sim_preset_with_three_learner_keys() -> N
         policy_gradient="value_cost",
         policy_trust_region=0.1,
     )
-    assert (warm.walker, warm.trial, warm.schedule) == (sim.walker, sim.trial, sim.schedule)
+    assert warm.trial == dataclasses.replace(sim.trial, rollback_margin=0.0)
+    assert (warm.walker, warm.schedule) == (sim.walker, sim.schedule)
+
+
+def test_the_cost_gradient_example_is_the_sim_preset_with_four_learner_keys() -> None:
+    """examples/cost_gradient.toml (docs/deviations.md, round 5) changes only what it says."""
+    path = Path(__file__).parent.parent / "examples" / "cost_gradient.toml"
+    variant, sim = load_config("sim", path), load_config("sim")
+    assert variant.learner == dataclasses.replace(
+        sim.learner,
+        policy_gradient="value_cost",
+        sigma_learning_rate=0.02,
+        policy_rate_sigma_ref=0.11,
+        map_forgetting=1.0,
+    )
+    assert (variant.trial, variant.schedule) == (sim.trial, sim.schedule)
+    assert variant.walker == sim.walker
