@@ -41,8 +41,7 @@ def run_learner(
     eval_env = TrialRecorder(PoincareWalkerEnv(preset), min_speed_m_s=min_speed)
     learner = PoincareLearner(config.learner)
     rng = np.random.default_rng(seed)
-    evaluations = []
-    best: float | None = None
+    evaluations: list[Evaluation] = []
     for trial in range(1, budget_trials + 1):
         run_trial(
             EnvWalker(train_env),
@@ -58,11 +57,11 @@ def run_learner(
                 learner,
                 success=greedy.success,
                 trial_return=greedy.trial_return,
-                best=best,
+                best=max(
+                    (e.trial.trial_return for e in evaluations if e.trial.success), default=None
+                ),
                 margin=config.trial.rollback_margin,
             )
-            if greedy.success:
-                best = greedy.trial_return if best is None else max(best, greedy.trial_return)
             if restored and trial == budget_trials:  # the final policy is the restored one
                 run_trial(
                     EnvWalker(eval_env), learner, seed=reset_seed(seed, trial, evaluation=True)
