@@ -18,6 +18,8 @@ import pytest
 pytest.importorskip("gymnasium")
 pytest.importorskip("cma")
 
+from rollback_support import first_greedy_drop  # noqa: E402
+
 import pmrl  # noqa: E402
 from pmrl.baselines import runs  # noqa: E402
 from pmrl.baselines.cmaes import policy_action, run_cmaes  # noqa: E402
@@ -118,9 +120,12 @@ def test_learner_row_is_pmrl_train(tmp_path):
 
 
 def test_learner_row_rolls_back_as_pmrl_train(tmp_path):
-    """Seed 0's greedy return drops at trial 15 (tests/test_trainer.py): both restore the best."""
-    result = run_learner(seed=0, budget_trials=15)
-    config = pmrl.load_config("sim", {"trial.n_trials": 15, "trial.robust_starts": 0})
+    """At the first evaluation that drops by more than the preset's margin, both restore the
+    best policy."""
+    margin = pmrl.load_config("sim").trial.rollback_margin
+    trial, _ = first_greedy_drop(more_than=margin, max_trials=100)
+    result = run_learner(seed=0, budget_trials=trial)
+    config = pmrl.load_config("sim", {"trial.n_trials": trial, "trial.robust_starts": 0})
     trained = pmrl.train(config, out_dir=tmp_path, progress=False)
     returns = [e.trial.trial_return for e in result.evaluations]
     assert returns == [e.trial_return for e in trained.evaluations]

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from rollback_support import first_greedy_drop, rollback_config
 
 import pmrl
 from pmrl import _checkpoint
@@ -290,29 +291,24 @@ def test_the_initial_policy_is_u_zero_and_the_robot_falls_with_it() -> None:
     assert outcome.duration_s < walker.config["time_limit_s"]
 
 
-def rollback_config(n_trials: int, margin: float) -> Config:
-    """`sim` seed 0 with its full 15 s trials: its greedy return first drops more than 10 % below
-    its best successful evaluation at trial 15."""
-    return load_config(
-        "sim",
-        {"trial.n_trials": n_trials, "trial.robust_starts": 0, "trial.rollback_margin": margin},
-    )
-
-
 def test_a_drop_at_the_last_evaluation_restores_the_best_policy(tmp_path: Path) -> None:
-    plain = train(rollback_config(15, 0.0), out_dir=tmp_path, run_name="plain", progress=False)
-    rolled = train(rollback_config(15, 0.1), out_dir=tmp_path, run_name="rolled", progress=False)
+    trial, drop = first_greedy_drop()
+    margin = drop / 2
+    plain = train(rollback_config(trial, 0.0), out_dir=tmp_path, run_name="plain", progress=False)
+    rolled = train(
+        rollback_config(trial, margin), out_dir=tmp_path, run_name="rolled", progress=False
+    )
     *earlier, dropped = plain.evaluations
     best = max((e for e in earlier if e.success), key=lambda e: e.trial_return)
-    assert dropped.trial == 15
-    assert dropped.trial_return < best.trial_return - 0.1 * abs(best.trial_return)
+    assert dropped.trial == trial
+    assert dropped.trial_return < best.trial_return - margin * abs(best.trial_return)
     # Up to the last evaluation nothing differs: no earlier evaluation dropped that far.
     assert rolled.evaluations[:-1] == plain.evaluations[:-1]
     assert reproducible(read_rows(rolled.run_dir / "trials.csv")) == reproducible(
         read_rows(plain.run_dir / "trials.csv")
     )
     # The final policy is the best evaluation's again: the same walk from the same start.
-    assert rolled.evaluations[-1] == dataclasses.replace(best, trial=15)
+    assert rolled.evaluations[-1] == dataclasses.replace(best, trial=trial)
     assert rolled.final_evaluation is not None and rolled.final_evaluation.success
     models, plain_models = model_bytes(rolled.learner), model_bytes(plain.learner)
     assert models["policy"] == models["kept_policy"] != plain_models["policy"]
@@ -322,10 +318,12 @@ def test_a_drop_at_the_last_evaluation_restores_the_best_policy(tmp_path: Path) 
 
 
 def test_a_run_with_rollbacks_resumes_bit_identically(tmp_path: Path) -> None:
-    config = rollback_config(20, 0.1)
+    """Cut two trials after the first rollback, which the resumed run must not lose."""
+    trial, drop = first_greedy_drop()
+    config = rollback_config(trial + 5, drop / 2)
     whole = train(config, out_dir=tmp_path, run_name="whole", progress=False)
-    options_before_trial_17 = sum(r.options for r in whole.records[:16])
-    walker = InterruptingWalker(config, interrupt_at_option=options_before_trial_17 + 1)
+    options_before_the_cut = sum(r.options for r in whole.records[: trial + 1])
+    walker = InterruptingWalker(config, interrupt_at_option=options_before_the_cut + 1)
     with pytest.raises(TrainingInterrupted):
         train(config, out_dir=tmp_path, run_name="cut", progress=False, walker=walker)
     resumed = train(resume=tmp_path / "cut", progress=False)

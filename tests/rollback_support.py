@@ -1,0 +1,53 @@
+"""A greedy drop for the policy-rollback tests, found by training instead of hard-coded.
+
+Which evaluation of a seed drops first, and by how much, is a property of the learning
+trajectory, and that trajectory is bit-identical only on machines whose C maths library takes
+the same code path (docs/runs.md, "Same seed, same result"): `sim` seed 0 first drops at trial 15
+on one machine and at trial 55 on another. The tests take the first drop of this machine's run.
+"""
+
+from __future__ import annotations
+
+import functools
+import tempfile
+
+from pmrl import Config, load_config, train
+
+
+def rollback_config(n_trials: int, margin: float, seed: int = 0) -> Config:
+    """`sim` seed ``seed`` with its full 15 s trials, greedy evaluations every 5 trials, the
+    rollback at ``margin`` and no robustness walks."""
+    return load_config(
+        "sim",
+        {
+            "trial.n_trials": n_trials,
+            "trial.seed": seed,
+            "trial.robust_starts": 0,
+            "trial.rollback_margin": margin,
+        },
+    )
+
+
+@functools.cache
+def first_greedy_drop(
+    seed: int = 0, *, more_than: float = 0.0, max_trials: int = 60
+) -> tuple[int, float]:
+    """``(trial, drop)``: the first greedy evaluation of `sim` seed ``seed`` trained without the
+    rollback whose return is more than ``more_than``·|best| below the best successful evaluation
+    before it, and its drop relative to |best|. A rollback margin m with ``more_than`` ≤ m < drop
+    restores the policy at that evaluation and at none before it.
+    """
+    with tempfile.TemporaryDirectory() as out:
+        run = train(rollback_config(max_trials, 0.0, seed), out_dir=out, progress=False)
+    best: float | None = None
+    for evaluation in run.evaluations:
+        if best is not None:
+            drop = (best - evaluation.trial_return) / abs(best)
+            if drop > more_than:
+                return evaluation.trial, drop
+        if evaluation.success:
+            best = evaluation.trial_return if best is None else max(best, evaluation.trial_return)
+    raise AssertionError(
+        f"sim seed {seed}: no greedy evaluation dropped more than {more_than:.0%} below the best "
+        f"in {max_trials} trials"
+    )
