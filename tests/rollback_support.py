@@ -1,9 +1,10 @@
 """A greedy drop for the policy-rollback tests, found by training instead of hard-coded.
 
 Which evaluation of a seed drops first, and by how much, is a property of the learning
-trajectory, and that trajectory is bit-identical only on machines whose C maths library takes
-the same code path (docs/runs.md, "Same seed, same result"): `sim` seed 0 first drops at trial 15
-on one machine and at trial 55 on another. The tests take the first drop of this machine's run.
+trajectory, which any change of the physics or of a learner rule moves, down to the rounding of
+one `sin` (docs/runs.md, "Same seed, same result"): `sim` seed 0 first dropped by more than 10 %
+at trial 15 on one machine's maths and at trial 55 on another's. The tests take the first drop
+of the run they train, so they test the rollback, not one trajectory.
 """
 
 from __future__ import annotations

@@ -62,7 +62,7 @@ impl Rfwr {
                         *out = lane_dot(pass.w, h_o) / sum_w;
                     }
                     // a_k = w_k · max_j a_j, with max_j a_j = exp(−½ q_min).
-                    let max_activation = (-0.5 * q_min).exp();
+                    let max_activation = libm::exp(-0.5 * q_min);
                     for w in pass.w.iter_mut() {
                         *w *= max_activation;
                     }

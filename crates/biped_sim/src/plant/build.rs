@@ -123,8 +123,8 @@ pub(crate) fn build(
     for leg in Leg::BOTH {
         let (thigh_angle, shin_angle) = link_angles(q, leg);
         let knee = [
-            hip[0] + params.thigh_length_m * thigh_angle.sin(),
-            hip[1] - params.thigh_length_m * thigh_angle.cos(),
+            hip[0] + params.thigh_length_m * libm::sin(thigh_angle),
+            hip[1] - params.thigh_length_m * libm::cos(thigh_angle),
         ];
         let thigh = world.insert_body(link_body(
             link_pose(hip, thigh_angle),

@@ -19,7 +19,7 @@ fn hip_coordinate(leg: Leg) -> usize {
 /// Unit vector along a link hanging at absolute angle `angle` from straight down, turning
 /// counter-clockwise (foot forward) for positive angles: `(sin a, −cos a)`.
 fn down_along(angle: f64) -> [f64; 2] {
-    [angle.sin(), -angle.cos()]
+    [libm::sin(angle), -libm::cos(angle)]
 }
 
 /// Position and velocity of one point, m and m/s.

@@ -52,7 +52,7 @@ pub(crate) fn check_state(
             detail: format!("non-finite state q = {q:?}, qd = {qd:?}"),
         });
     }
-    let hip_speed = qd[0].hypot(qd[1]);
+    let hip_speed = libm::hypot(qd[0], qd[1]);
     if hip_speed > params.max_hip_speed_m_s {
         return Err(Error::PhysicalBoundExceeded {
             time_s,

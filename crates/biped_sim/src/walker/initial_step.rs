@@ -86,11 +86,11 @@ pub fn pattern_start_state(
     let knee_rate = rates[1];
     // Rolling without slip: hip velocity + foot-centre velocity relative to the hip equals
     // (−r·ȧ_shin, 0), with ȧ_shin = ȧ_thigh − knee rate.
-    let lever = p.shin_length_m * shin.cos() + p.foot_radius_m;
-    let thigh_rate = (-forward + lever * knee_rate) / (p.thigh_length_m * thigh.cos() + lever);
+    let lever = p.shin_length_m * libm::cos(shin) + p.foot_radius_m;
+    let thigh_rate = (-forward + lever * knee_rate) / (p.thigh_length_m * libm::cos(thigh) + lever);
     let shin_rate = thigh_rate - knee_rate;
-    let vertical =
-        -(p.thigh_length_m * thigh.sin() * thigh_rate + p.shin_length_m * shin.sin() * shin_rate);
+    let vertical = -(p.thigh_length_m * libm::sin(thigh) * thigh_rate
+        + p.shin_length_m * libm::sin(shin) * shin_rate);
 
     let mut q = [0.0, 0.0, angles[0], angles[1], angles[2], angles[3]];
     let qd = [forward, vertical, thigh_rate, knee_rate, rates[2], rates[3]];

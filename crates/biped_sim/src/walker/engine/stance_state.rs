@@ -49,7 +49,7 @@ impl LegGeometry {
 /// angle `angle` (rad from straight down, counter-clockwise positive) turning at `rate` rad/s,
 /// from a base at `x` m moving at `vx` m/s: `x + l·sin a` and `ẋ − l·ȧ·(−cos a)`.
 fn along_link(x: f64, vx: f64, length: f64, angle: f64, rate: f64) -> (f64, f64) {
-    let (ux, uy) = (angle.sin(), -angle.cos());
+    let (ux, uy) = (libm::sin(angle), -libm::cos(angle));
     (x + length * ux, vx - length * rate * uy)
 }
 
