@@ -38,4 +38,9 @@ for figure in curves final_distance rf_counts; do
     cp "$RUNS/reproduce-sim/$figure.png" "$RUNS/reproduce-sim/$figure.csv" "$IMAGES/sim/"
 done
 
+echo "== pmrl reproduce --preset robot --seed 20 --seeds $SEEDS (the robot's multi-seed curves)"
+pmrl reproduce --preset robot --seed 20 --seeds "$SEEDS" --out "$RUNS/reproduce-robot"
+cp "$RUNS/reproduce-robot/curves.png" "$IMAGES/reproduce_robot.png"
+cp "$RUNS/reproduce-robot/summary.csv" "$IMAGES/reproduce_robot_summary.csv"
+
 echo "== done: images in $IMAGES"
