@@ -318,7 +318,7 @@ def test_a_drop_at_the_last_evaluation_restores_the_best_policy(tmp_path: Path) 
 
 
 def test_a_run_with_rollbacks_resumes_bit_identically(tmp_path: Path) -> None:
-    """Cut two trials after the first rollback, which the resumed run must not lose."""
+    """Cut during the second trial after the first rollback: the resumed run keeps it."""
     trial, drop = first_greedy_drop()
     config = rollback_config(trial + 5, drop / 2)
     whole = train(config, out_dir=tmp_path, run_name="whole", progress=False)
