@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import functools
 import tempfile
+from collections.abc import Sequence
 
 from pmrl import Config, load_config, train
+from pmrl.trainer import GreedyWalk
 
 
 def rollback_config(n_trials: int, margin: float, seed: int = 0) -> Config:
@@ -52,3 +54,17 @@ def first_greedy_drop(
         f"sim seed {seed}: no greedy evaluation dropped more than {more_than:.0%} below the best "
         f"in {max_trials} trials"
     )
+
+
+def restored_after(evaluations: Sequence[GreedyWalk], margin: float) -> list[int]:
+    """The trials of the evaluations whose return is more than ``margin``·|best| below the best
+    successful one before them: those a rollback at ``margin`` restores the policy after (none
+    at margin 0), found from the returns alone."""
+    restored = []
+    best: float | None = None
+    for evaluation in evaluations:
+        if margin > 0 and best is not None and evaluation.trial_return < best - margin * abs(best):
+            restored.append(evaluation.trial)
+        if evaluation.success:
+            best = evaluation.trial_return if best is None else max(best, evaluation.trial_return)
+    return restored

@@ -23,6 +23,7 @@ class Walk:
     success: bool = True
     distance_m: float = 0.0
     mean_speed_m_s: float = 0.0
+    policy_restored: bool = False
 
 
 def test_a_shuffle_that_stays_up_without_moving_is_no_success() -> None:
@@ -72,11 +73,22 @@ def test_scores_of_a_run() -> None:
     robust = [Walk(trial=k, trial_return=0, success=k != 1, distance_m=float(k)) for k in range(3)]
     scores = learning_scores(records, evaluations, robust)
     assert scores.trials_to_stable == 10
+    assert scores.rollbacks == 0
     assert scores.final_success and scores.final_distance_m == 3.0
     assert scores.final_speed_m_s == 0.2
     assert (scores.robust_walks, scores.robust_starts) == (2, 3)
     assert scores.robust_median_distance_m == 1.0
     assert scores.last20_return == 1.0 and scores.greedy_best20_return == pytest.approx(1.25)
+
+
+def test_rollbacks_count_the_evaluations_after_which_the_policy_was_restored() -> None:
+    flags = [False, True, False, True, True]
+    evaluations = [
+        Walk(trial=5 * (i + 1), trial_return=1.0, policy_restored=f) for i, f in enumerate(flags)
+    ]
+    records = [Walk(trial=t, trial_return=1.0) for t in range(1, 26)]
+    assert learning_scores(records, evaluations, []).rollbacks == 3
+    assert learning_scores(records, [], []).rollbacks == 0
 
 
 def test_the_trial_outcome_measures_distance_and_speed_from_the_first_section() -> None:

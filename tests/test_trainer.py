@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import hashlib
+import io
+import json
 import math
 import os
 import signal
@@ -12,21 +15,23 @@ import sys
 import time
 import warnings
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import pytest
-from rollback_support import first_greedy_drop, rollback_config
+from rollback_support import first_greedy_drop, restored_after, rollback_config
 
 import pmrl
 from pmrl import _checkpoint
 from pmrl._checkpoint import CheckpointWarning
 from pmrl._run_files import RunFiles
 from pmrl.config import Config, load_config
+from pmrl.reproduce import SeedSummary, _write_summary, train_seed
 from pmrl.trainer import (
     CONFIG_NAME,
     WALL_CLOCK_COLUMNS,
     TrainingInterrupted,
+    TrainResult,
     TrialRecord,
     _record_files,
     reset_seed,
@@ -39,6 +44,13 @@ SHORT = {
     "robot": {"trial.n_trials": 3, "walker.step_limit": 8},
 }
 """Tiny budgets: a few trials, each cut at 2 s (sim) or 8 steps (robot)."""
+
+ROBUSTNESS_COLUMNS = [
+    "trial", "walk_s", "steps", "fell", "success", "trial_return", "distance_m", "mean_speed_m_s"
+]
+"""Columns of ``robustness.csv``: the final policy's walks from perturbed starts."""
+EVALUATION_COLUMNS = [*ROBUSTNESS_COLUMNS, "policy_restored"]
+"""Columns of ``evaluations.csv``: the greedy walk, then whether the rollback acted after it."""
 
 
 def short_config(preset: str = "sim", **overrides: Any) -> Config:
@@ -89,6 +101,8 @@ def test_a_short_run_writes_the_run_directory(tmp_path: Path, preset: str) -> No
 
     rows = read_rows(run_dir / "trials.csv")
     assert list(rows[0]) == TrialRecord.csv_header()
+    assert list(read_rows(run_dir / "evaluations.csv")[0]) == EVALUATION_COLUMNS
+    assert list(read_rows(run_dir / "robustness.csv")[0]) == ROBUSTNESS_COLUMNS
     assert [int(r["trial"]) for r in rows] == [1, 2, 3]
     assert [float(r["sigma"]) for r in rows] == [config.schedule(n) for n in (1, 2, 3)]
     assert [float(r["return"]) for r in rows] == [r.trial_return for r in result.records]
@@ -291,13 +305,29 @@ def test_the_initial_policy_is_u_zero_and_the_robot_falls_with_it() -> None:
     assert outcome.duration_s < walker.config["time_limit_s"]
 
 
-def test_a_drop_at_the_last_evaluation_restores_the_best_policy(tmp_path: Path) -> None:
+class DropRuns(NamedTuple):
+    """`sim` seed 0 trained up to its first greedy drop (the last evaluation), without the
+    rollback and with a margin of half that drop."""
+
+    trial: int
+    margin: float
+    plain: TrainResult
+    rolled: TrainResult
+    """In ``<out>/seed-0``, where ``pmrl reproduce`` would put it."""
+
+
+@pytest.fixture(scope="module")
+def drop_runs(tmp_path_factory: pytest.TempPathFactory) -> DropRuns:
+    out = tmp_path_factory.mktemp("drop")
     trial, drop = first_greedy_drop()
     margin = drop / 2
-    plain = train(rollback_config(trial, 0.0), out_dir=tmp_path, run_name="plain", progress=False)
-    rolled = train(
-        rollback_config(trial, margin), out_dir=tmp_path, run_name="rolled", progress=False
-    )
+    plain = train(rollback_config(trial, 0.0), out_dir=out, run_name="plain", progress=False)
+    rolled = train(rollback_config(trial, margin), out_dir=out, run_name="seed-0", progress=False)
+    return DropRuns(trial, margin, plain, rolled)
+
+
+def test_a_drop_at_the_last_evaluation_restores_the_best_policy(drop_runs: DropRuns) -> None:
+    trial, margin, plain, rolled = drop_runs
     *earlier, dropped = plain.evaluations
     best = max((e for e in earlier if e.success), key=lambda e: e.trial_return)
     assert dropped.trial == trial
@@ -308,13 +338,90 @@ def test_a_drop_at_the_last_evaluation_restores_the_best_policy(tmp_path: Path) 
         read_rows(plain.run_dir / "trials.csv")
     )
     # The final policy is the best evaluation's again: the same walk from the same start.
-    assert rolled.evaluations[-1] == dataclasses.replace(best, trial=trial)
+    assert rolled.evaluations[-1] == dataclasses.replace(best, trial=trial, policy_restored=True)
     assert rolled.final_evaluation is not None and rolled.final_evaluation.success
     models, plain_models = model_bytes(rolled.learner), model_bytes(plain.learner)
     assert models["policy"] == models["kept_policy"] != plain_models["policy"]
     assert {k: v for k, v in models.items() if k not in ("policy", "kept_policy")} == {
         k: v for k, v in plain_models.items() if k != "policy"
     }
+
+
+def test_evaluations_csv_marks_the_evaluations_after_which_the_policy_was_restored(
+    drop_runs: DropRuns,
+) -> None:
+    """Exactly the dropped last evaluation says so (it is the restored policy's walk), in the
+    file, in the result, and in ``pmrl.load_run``; with margin 0 no row does."""
+    for result, restored in ((drop_runs.plain, []), (drop_runs.rolled, [drop_runs.trial])):
+        rows = read_rows(result.run_dir / "evaluations.csv")
+        assert list(rows[0]) == EVALUATION_COLUMNS
+        assert {r["policy_restored"] for r in rows} <= {"True", "False"}
+        assert [int(r["trial"]) for r in rows if r["policy_restored"] == "True"] == restored
+        assert [e.trial for e in result.evaluations if e.policy_restored] == restored
+        loaded = pmrl.load_run(result.run_dir).evaluations
+        assert [e["trial"] for e in loaded if e["policy_restored"] is True] == restored
+        assert result.scores.rollbacks == len(restored)
+
+
+def test_the_seed_summary_counts_the_rollbacks(drop_runs: DropRuns) -> None:
+    """``summary.json``'s ``rollbacks``; a sweep's summary saved before it reads as None."""
+    out = drop_runs.rolled.run_dir.parent
+    config = rollback_config(drop_runs.trial, drop_runs.margin)
+    summary = train_seed(config, out, resume=True)  # the finished run: nothing to train
+    assert summary.rollbacks == drop_runs.rolled.scores.rollbacks == 1
+    _write_summary(out, [summary])
+    assert [s["rollbacks"] for s in json.loads((out / "summary.json").read_text())] == [1]
+    assert [r["rollbacks"] for r in read_rows(out / "summary.csv")] == ["1"]
+    saved = summary.to_dict()
+    assert SeedSummary.from_dict(saved) == summary
+    del saved["rollbacks"]
+    assert SeedSummary.from_dict(saved) == dataclasses.replace(summary, rollbacks=None)
+
+
+def test_a_run_from_before_policy_restored_loads_but_is_not_resumed(tmp_path: Path) -> None:
+    """A run written before evaluations.csv had the column: ``pmrl.load_run`` reads it as it is;
+    a resume is refused, naming the column, and leaves the files as they were (the checkpoint
+    vouches for the file's bytes, so it cannot gain the column)."""
+    config = short_config(**{"trial.evaluate_every": 2, "trial.robust_starts": 0})
+    run_dir = train(config, out_dir=tmp_path, run_name="old", progress=False).run_dir
+    _drop_column(run_dir, "evaluations.csv", "policy_restored")
+    before = {p.name: p.read_bytes() for p in run_dir.iterdir()}
+
+    run = pmrl.load_run(run_dir)
+    assert [e["trial"] for e in run.evaluations] == [2, 3]
+    assert all("policy_restored" not in e for e in run.evaluations)
+    assert run.walk(trace=False).outcome.duration_s == run.evaluations[-1]["walk_s"]
+    missing = r"evaluations.csv' lacks the columns \['policy_restored'\]: a run of another pmrl"
+    with pytest.raises(_checkpoint.CheckpointError, match=missing):
+        train(resume=run_dir, progress=False)
+    assert {p.name: p.read_bytes() for p in run_dir.iterdir()} == before
+
+
+def _drop_column(run_dir: Path, name: str, column: str) -> None:
+    """Rewrite the record file ``name`` without ``column`` and seal a checkpoint that covers it,
+    as a pmrl from before that column would have left the run (no previous checkpoint)."""
+    path = run_dir / name
+    with open(path, newline="") as file:
+        header, *rows = list(csv.reader(file))
+    kept = [i for i, heading in enumerate(header) if heading != column]
+    text = io.StringIO(newline="")
+    writer = csv.writer(text, lineterminator="\n")
+    for row in (header, *rows):
+        writer.writerow([row[i] for i in kept])
+    data = text.getvalue().encode("utf-8")
+    path.write_bytes(data)
+    state = _checkpoint.load(run_dir)
+    covered = {"bytes": len(data), "rows": len(rows), "sha256": hashlib.sha256(data).hexdigest()}
+    (run_dir / _checkpoint.PREVIOUS_NAME).unlink()
+    _checkpoint.save(
+        run_dir,
+        completed_trials=state["completed_trials"],
+        config=state["config"],
+        learner=state["learner"],
+        rng=state["rng"],
+        appended={**state["appended"], name: covered},
+        keep_previous=False,
+    )
 
 
 def test_a_run_with_rollbacks_resumes_bit_identically(tmp_path: Path) -> None:
@@ -330,6 +437,13 @@ def test_a_run_with_rollbacks_resumes_bit_identically(tmp_path: Path) -> None:
     assert resumed.learner.to_dict() == whole.learner.to_dict()
     assert resumed.learner.has_kept_policy
     assert resumed.evaluations == whole.evaluations
+    # The rows the rule restored after, from their returns alone (the last row, if restored,
+    # is the restored policy's walk instead), are those that say so, the drop's the first.
+    *earlier, _ = whole.evaluations
+    restored = [e.trial for e in earlier if e.policy_restored]
+    assert restored == restored_after(earlier, config.trial.rollback_margin)
+    assert restored[0] == trial
+    assert whole.scores.rollbacks == sum(e.policy_restored for e in whole.evaluations)
     assert reproducible(read_rows(tmp_path / "cut" / "trials.csv")) == reproducible(
         read_rows(tmp_path / "whole" / "trials.csv")
     )

@@ -9,7 +9,9 @@ resume reopens it (:meth:`RecordFile.reopen`): the file must still hold those by
 what follows them (the rows of a trial whose checkpoint was never written) is cut off; the
 covered rows are read back into records, typed by the dataclass's annotations and checked to
 write back to exactly the same text. So the files are generic over the record's fields: a new
-column needs no change here.
+column needs no change here. A file whose header is not the record's (one written before a
+column was added) is not resumed: the checkpoint vouches for its bytes, so it cannot gain the
+column, and the error names the columns that differ.
 """
 
 from __future__ import annotations
@@ -155,10 +157,10 @@ def _parse(path: Path, spec: RecordSpec, data: bytes) -> list[Any]:
     except (UnicodeDecodeError, csv.Error) as error:
         raise CheckpointError(f"{os.fspath(path)!r} does not read as CSV: {error}") from None
     if not rows or rows[0] != list(header):
-        found = rows[0] if rows else None
         raise CheckpointError(
-            f"{os.fspath(path)!r} has the columns {found!r}, expected {list(header)!r} (a run of "
-            "another pmrl version cannot be resumed by this one)"
+            f"{os.fspath(path)!r} {_header_difference(rows[0] if rows else None, header)}: a run "
+            "of another pmrl version cannot be resumed by this one (pmrl.load_run still reads "
+            "it); start a new run"
         )
     hints = typing.get_type_hints(record_type)
     fields = dataclasses.fields(record_type)
@@ -177,6 +179,19 @@ def _parse(path: Path, spec: RecordSpec, data: bytes) -> list[Any]:
             ) from None
         records.append(record)
     return records
+
+
+def _header_difference(found: list[str] | None, header: Sequence[str]) -> str:
+    """What is wrong with the header row ``found`` (None: no row at all), in words."""
+    if found is None:
+        return f"has no header row, expected the columns {list(header)!r}"
+    missing = [name for name in header if name not in found]
+    unknown = [name for name in found if name not in header]
+    if not (missing or unknown):
+        return f"has the columns {found!r} in another order than {list(header)!r}"
+    parts = [f"lacks the columns {missing!r}"] if missing else []
+    parts += [f"has the unknown columns {unknown!r}"] if unknown else []
+    return " and ".join(parts)
 
 
 def _check_header(spec: RecordSpec) -> None:

@@ -34,6 +34,11 @@ class _Walk(_Record, Protocol):
     def mean_speed_m_s(self) -> float: ...
 
 
+class _Evaluation(_Walk, Protocol):
+    @property
+    def policy_restored(self) -> bool: ...
+
+
 @dataclasses.dataclass(frozen=True)
 class LearningScores:
     """The per-run scores of ``summary.json`` (issue 14, "Measure what matters")."""
@@ -49,6 +54,9 @@ class LearningScores:
     trials_to_stable: int | None
     """The first evaluated trial from which every greedy evaluation, the final one included,
     succeeds; None when the final greedy policy does not succeed."""
+    rollbacks: int
+    """How many greedy evaluations the policy rollback restored the kept policy after (their
+    ``policy_restored``); 0 with ``trial.rollback_margin = 0``."""
     final_success: bool
     """The greedy trial after the last training trial succeeded."""
     final_distance_m: float | None
@@ -98,7 +106,9 @@ def trials_to_stable(evaluations: Sequence[_Record]) -> int | None:
 
 
 def learning_scores(
-    records: Sequence[_Record], evaluations: Sequence[_Walk], robust_walks: Sequence[_Walk]
+    records: Sequence[_Record],
+    evaluations: Sequence[_Evaluation],
+    robust_walks: Sequence[_Walk],
 ) -> LearningScores:
     """The scores of a run from its trial records, its greedy evaluations (in trial order, the
     final one last) and the final policy's walks from perturbed starts."""
@@ -114,6 +124,7 @@ def learning_scores(
         greedy_best20_return=best_window_mean(evaluations),
         greedy_last20_return=last_window_mean(evaluations),
         trials_to_stable=trials_to_stable(evaluations) if final is not None else None,
+        rollbacks=sum(e.policy_restored for e in evaluations),
         final_success=final is not None and final.success,
         final_distance_m=None if final is None else final.distance_m,
         final_speed_m_s=None if final is None else final.mean_speed_m_s,

@@ -2,10 +2,11 @@
 
 :func:`reproduce` trains the same configuration with several seeds (``out_dir/seed-<seed>/`` each,
 a full run directory), then writes beside them ``summary.json`` and ``summary.csv`` (per seed: the
-first successful trial, the final greedy walk, the receptive-field counts, wall and simulation
-time) and ``curves.png`` (every seed's 20-trial moving average with their mean and spread, the
-paper's Fig. 5 and 11). Runs are independent processes (``spawn``, so nothing is inherited but
-the arguments), each deterministic in its seed: the summary does not depend on ``jobs``.
+first successful trial, the final greedy walk, how often the policy rollback acted, the
+receptive-field counts, wall and simulation time) and ``curves.png`` (every seed's 20-trial
+moving average with their mean and spread, the paper's Fig. 5 and 11). Runs are independent
+processes (``spawn``, so nothing is inherited but the arguments), each deterministic in its seed:
+the summary does not depend on ``jobs``.
 With ``engine="ray"`` the same seeds run as Ray tasks (a local loopback-only cluster, or the one
 at ``address``; see :mod:`pmrl._ray`) and the summary is written by the same code, so it equals
 the process pool's apart from the wall-clock fields.
@@ -19,7 +20,7 @@ import json
 import multiprocessing
 import os
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +33,10 @@ SUMMARY_CSV = "summary.csv"
 CURVES_NAME = "curves.png"
 ENGINES = ("process", "ray")
 """Where :func:`reproduce` runs the seeds: a local process pool, or Ray."""
+
+_ADDED_LATER: dict[str, Any] = {"rollbacks": None}
+"""Fields of :class:`SeedSummary` added after the first summaries were saved, with the value an
+older summary reads as (None: not counted then)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -59,6 +64,10 @@ class SeedSummary:
     """Mean greedy return within the last 20 trials."""
     trials_to_stable: int | None
     """First evaluated trial from which every greedy evaluation succeeds (None: final fails)."""
+    rollbacks: int | None
+    """Greedy evaluations after which the policy rollback restored the kept policy (the rows of
+    ``evaluations.csv`` with ``policy_restored``); None in a summary saved before they were
+    counted."""
     robust_walks: int
     """Successful greedy walks of the final policy from ``trial.robust_starts`` perturbed starts."""
     robust_median_distance_m: float | None
@@ -78,6 +87,12 @@ class SeedSummary:
     def to_dict(self) -> dict[str, Any]:
         """The fields as plain JSON data."""
         return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> SeedSummary:
+        """The summary of :meth:`to_dict`, also one saved before a field of
+        :data:`_ADDED_LATER` existed (a sweep's ``seed_summary.json`` of an earlier pmrl)."""
+        return cls(**{**_ADDED_LATER, **data})
 
 
 def reproduce(
@@ -183,6 +198,7 @@ def train_seed(config: Config, out_dir: Path, *, resume: bool = False) -> SeedSu
         greedy_best20_return=scores.greedy_best20_return,
         greedy_last20_return=scores.greedy_last20_return,
         trials_to_stable=scores.trials_to_stable,
+        rollbacks=scores.rollbacks,
         robust_walks=scores.robust_walks,
         robust_median_distance_m=scores.robust_median_distance_m,
         rf_counts=result.learner.rf_counts(),
@@ -206,6 +222,7 @@ _SCALAR_COLUMNS = (
     "greedy_best20_return",
     "greedy_last20_return",
     "trials_to_stable",
+    "rollbacks",
     "robust_walks",
     "robust_median_distance_m",
 )

@@ -241,7 +241,8 @@ class Run:
     records: tuple[dict[str, Any], ...]
     """One dict per trial, the rows of ``trials.csv`` (numbers parsed)."""
     evaluations: tuple[dict[str, Any], ...]
-    """The greedy evaluations, the rows of ``evaluations.csv`` (numbers parsed)."""
+    """The greedy evaluations, the rows of ``evaluations.csv`` (numbers parsed); the rows of a
+    run written before ``policy_restored`` was recorded have no such key."""
     _walkers: dict[tuple[Any, ...], Walker] = dataclasses.field(
         default_factory=dict, compare=False, repr=False
     )

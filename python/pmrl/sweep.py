@@ -304,7 +304,7 @@ def _claim(out: Path, config: Config, grid: Sequence[GridAxis], seeds: Sequence[
 
 def _read_summary(path: Path) -> SeedSummary:
     with open(path, encoding="utf-8") as file:
-        return SeedSummary(**json.load(file))
+        return SeedSummary.from_dict(json.load(file))
 
 
 def _write_table(out: Path, grid: Sequence[GridAxis], rows: Sequence[SweepRow]) -> None:

@@ -15,9 +15,11 @@ Read top to bottom, the way a run goes:
    in the trial's return); had it reached its section exactly at the limit it would be learned
    as a truncation (``timed_out``: the learner bootstraps from V there).
 3. After each trial: optionally a greedy evaluation (σ = 0, no learning, no random numbers
-   drawn), the trial's row appended to ``trials.csv`` (and the evaluation's to
-   ``evaluations.csv``), flushed to the disk, then the checkpoint, written atomically: the models,
-   the generator's state and how much of each appended file it covers (:mod:`pmrl._checkpoint`).
+   drawn) and the policy rollback after it (:func:`apply_policy_rollback`), the trial's row
+   appended to ``trials.csv`` (and the evaluation's to ``evaluations.csv``, with whether the
+   rollback restored the kept policy), flushed to the disk, then the checkpoint, written
+   atomically: the models, the generator's state and how much of each appended file it covers
+   (:mod:`pmrl._checkpoint`).
 4. At the end: a greedy evaluation (``final_walk_s``), ``learning_curve.png`` (+ CSV, the paper's
    Fig. 5) and ``value_function.png`` (+ CSV, Fig. 6).
 
@@ -158,10 +160,10 @@ class TrialRecord:
 
 
 @dataclasses.dataclass(frozen=True)
-class Evaluation:
-    """A greedy trial (σ = 0, no learning) after training trial ``trial``, a row of
-    ``evaluations.csv``; the final policy's walks from perturbed starts (``robustness.csv``) are
-    rows of the same shape, with ``trial`` the walker's reset seed."""
+class GreedyWalk:
+    """A greedy trial (σ = 0, no learning) of the policy: what :class:`Evaluation` measures, and
+    a row of ``robustness.csv`` (the final policy's walk from a perturbed start, ``trial`` the
+    walker's reset seed)."""
 
     trial: int
     walk_s: float
@@ -178,6 +180,21 @@ class Evaluation:
 
 
 @dataclasses.dataclass(frozen=True)
+class Evaluation(GreedyWalk):
+    """The greedy trial after training trial ``trial``, a row of ``evaluations.csv``: the walk's
+    measures, then what the policy rollback did after it."""
+
+    policy_restored: bool
+    """Whether the trainer restored the kept policy after this evaluation
+    (:func:`apply_policy_rollback`): True when its return fell more than
+    ``trial.rollback_margin``·|best| below best, the highest return of the successful evaluations
+    before it; always False with ``rollback_margin = 0``. Such a row is the walk of the policy
+    that dropped, except the last: after the last trial the restored policy is evaluated again,
+    and that walk is the row written, with ``policy_restored`` True (the last row is then the
+    restored policy's walk, the final policy's)."""
+
+
+@dataclasses.dataclass(frozen=True)
 class TrainResult:
     """What :func:`train` returns: the learner, the records and where the files are."""
 
@@ -186,7 +203,7 @@ class TrainResult:
     evaluations: tuple[Evaluation, ...]
     run_dir: Path
     config: Config
-    robust_walks: tuple[Evaluation, ...] = ()
+    robust_walks: tuple[GreedyWalk, ...] = ()
     """The final policy's greedy walks from perturbed starts (``trial.robust_starts`` of them;
     none when ``train`` was given its own walker)."""
     phase_wall_s: dict[str, float] = dataclasses.field(default_factory=dict)
@@ -456,7 +473,7 @@ def train(
     robust = _robust_walks(config, learner) if simulated else []
     write_csv(
         run_dir / ROBUSTNESS_NAME,
-        _evaluation_header(),
+        _robustness_header(),
         ([_csv_value(v) for v in dataclasses.astuple(e)] for e in robust),
     )
     clock = _lap(phases, "robust_walks", clock)
@@ -480,7 +497,7 @@ def _lap(phases: dict[str, float], phase: str, since: float) -> float:
     return now
 
 
-def _robust_walks(config: Config, learner: PoincareLearner) -> list[Evaluation]:
+def _robust_walks(config: Config, learner: PoincareLearner) -> list[GreedyWalk]:
     """The final policy's greedy walks from ``trial.robust_starts`` perturbed starts: walker reset
     seeds 0, 1, …, the same for every run, with the trial table's start noise."""
     limits = config.trial
@@ -494,13 +511,13 @@ def _robust_walks(config: Config, learner: PoincareLearner) -> list[Evaluation]:
         }
     )
     return [
-        _evaluation(k, run_trial(noisy, learner, seed=k, min_speed_m_s=limits.min_speed_m_s))
+        _greedy_walk(k, run_trial(noisy, learner, seed=k, min_speed_m_s=limits.min_speed_m_s))
         for k in range(limits.robust_starts)
     ]
 
 
-def _evaluation(trial: int, outcome: TrialOutcome) -> Evaluation:
-    return Evaluation(
+def _greedy_walk(trial: int, outcome: TrialOutcome) -> GreedyWalk:
+    return GreedyWalk(
         trial=trial,
         walk_s=outcome.duration_s,
         steps=outcome.steps,
@@ -512,8 +529,8 @@ def _evaluation(trial: int, outcome: TrialOutcome) -> Evaluation:
     )
 
 
-def _evaluation_header() -> list[str]:
-    return [f.name for f in dataclasses.fields(Evaluation)]
+def _robustness_header() -> list[str]:
+    return [f.name for f in dataclasses.fields(GreedyWalk)]
 
 
 def _write_figures(run_dir: Path, learner: PoincareLearner) -> None:
@@ -539,10 +556,10 @@ def _resolved(config: Config, walker: Walker) -> Config:
 
 def _evaluate(
     walker: Walker, learner: PoincareLearner, limits: TrialConfig, trial: int
-) -> Evaluation:
+) -> GreedyWalk:
     seed = reset_seed(limits.seed, trial, evaluation=True)
     outcome = run_trial(walker, learner, seed=seed, min_speed_m_s=limits.min_speed_m_s)
-    return _evaluation(trial, outcome)
+    return _greedy_walk(trial, outcome)
 
 
 def apply_policy_rollback(
@@ -581,24 +598,25 @@ def _evaluate_and_roll_back(
     trial: int,
     earlier: Sequence[Evaluation],
 ) -> Evaluation:
-    """The greedy evaluation after ``trial``, with :func:`apply_policy_rollback` after it.
+    """The greedy evaluation after ``trial``, with :func:`apply_policy_rollback` after it and
+    whether that restored the policy (:attr:`Evaluation.policy_restored`).
 
-    After the last trial a restored policy is evaluated again, and that evaluation is the one
+    After the last trial a restored policy is evaluated again, and that walk is the one
     returned: the final evaluation is the final policy's. ``best`` is derived from the earlier
     evaluations, not stored, so a resumed run rolls back exactly as an uninterrupted one (the
     kept policy is in the learner's checkpoint).
     """
-    evaluation = _evaluate(walker, learner, limits, trial)
+    walk = _evaluate(walker, learner, limits, trial)
     restored = apply_policy_rollback(
         learner,
-        success=evaluation.success,
-        trial_return=evaluation.trial_return,
+        success=walk.success,
+        trial_return=walk.trial_return,
         best=max((e.trial_return for e in earlier if e.success), default=None),
         margin=limits.rollback_margin,
     )
     if restored and trial == limits.n_trials:
-        return _evaluate(walker, learner, limits, trial)
-    return evaluation
+        walk = _evaluate(walker, learner, limits, trial)
+    return Evaluation(**dataclasses.asdict(walk), policy_restored=restored)
 
 
 def _evaluates_after(trial: int, limits: TrialConfig) -> bool:
