@@ -240,7 +240,7 @@ def main() -> None:
     args = parser.parse_args()
     if args.table is not None:
         summary_json = Path(args.table)
-        done = [pmrl.SeedSummary(**row) for row in json.loads(summary_json.read_text())]
+        done = [pmrl.SeedSummary.from_dict(row) for row in json.loads(summary_json.read_text())]
         if not done:
             raise SystemExit(f"{summary_json}: no seed in it")
         print(seed_table(done))
