@@ -23,14 +23,17 @@ from pmrl.config import preset_dict
 
 def test_sim_preset_is_the_paper_section_iii_with_the_documented_deviations() -> None:
     config = load_config("sim")
-    # docs/deviations.md: the paper's settings do not learn on this walker; these three do.
+    # docs/deviations.md: the paper's settings do not learn on this walker; these three do, and
+    # the policy stops learning at the σ floor (round 7 of the learning study).
     assert config.learner == dataclasses.replace(
         LearnerConfig(),
         map_metric=(2500.0, 225.0, 4.0, 4.0),
         policy_learning_rate=5.0,
         action_low=(-0.6, -0.6),
         action_high=(0.6, 0.6),
+        policy_freeze_sigma=0.01,  # the schedule's floor: round 7 of the learning study
     )
+    assert config.learner.policy_freeze_sigma == config.schedule.floor
     assert LearnerConfig().map_metric == (2500.0, 225.0, 1600.0, 1600.0)
     assert LearnerConfig().policy_learning_rate == 0.2
     assert config.learner.value_metric == (2500.0, 90.0)
@@ -73,6 +76,7 @@ def test_robot_preset_is_the_paper_section_iv() -> None:
     assert config.learner.policy_metric == (2500.0, 90.0)
     assert config.schedule == LinearDecaySigma.for_robot()
     assert (config.trial.n_trials, config.trial.rollback_margin) == (100, 0.1)
+    assert config.learner.policy_freeze_sigma == config.schedule.floor == 0.01  # round 7
     # The robot protocol is declared in Rust; the preset changes only the reward (eq. 12 instead
     # of §IV's survival reward, docs/deviations.md).
     assert config.walker == {"preset": "robot", "reward": "velocity_cost"}
@@ -195,6 +199,7 @@ def test_ill_typed_field_in_a_toml_file_is_named(tmp_path: Path) -> None:
         ({"learner.value_learning_rate": 0.0}, "learner.value_learning_rate"),
         ({"learner.policy_learning_rate": -1.0}, "learner.policy_learning_rate"),
         ({"learner.policy_td_rate": float("nan")}, "learner.policy_td_rate"),
+        ({"learner.policy_freeze_sigma": -0.01}, "learner.policy_freeze_sigma"),
         ({"learner.grid_counts": [20, 0]}, "learner.grid_counts"),
         ({"learner.grid_counts": [20, 20, 20]}, "learner.grid_counts"),
         ({"learner.state_high": [0.2, -2.0]}, "learner.state_high"),
@@ -289,13 +294,13 @@ def test_a_saved_config_from_before_the_later_learner_settings_loads_as_it_learn
     saved["learner"]["forgetting"] = 0.99
     for name in ("map_forgetting", "policy_trust_region", "sigma_learning_rate",
                  "sigma_scale_min", "sigma_scale_max", "policy_rate_sigma_ref", "policy_td_rate",
-                 "policy_p0", "initial_action"):
+                 "policy_p0", "initial_action", "policy_freeze_sigma"):
         del saved["learner"][name]
     learner = Config.from_dict(saved).learner
     assert (learner.map_forgetting, learner.sigma_learning_rate) == (0.99, 0.0)
     assert (learner.policy_trust_region, learner.policy_rate_sigma_ref) == (0.0, 0.0)
     assert (learner.policy_td_rate, learner.policy_p0) == (0.0, learner.p0)
-    assert learner.initial_action == ()
+    assert (learner.initial_action, learner.policy_freeze_sigma) == ((), 0.0)
 
 
 def test_a_saved_config_from_before_the_rollback_runs_without_one() -> None:

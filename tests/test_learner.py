@@ -638,6 +638,39 @@ def test_a_sigma_reference_scales_the_policy_rate_by_sigma_over_it() -> None:
     np.testing.assert_array_equal(_policy_step(scaled, sigma=0.5), free)
 
 
+def test_a_freeze_sigma_leaves_a_kept_policy_unchanged_at_and_below_it() -> None:
+    """σ_freeze: while a policy is kept, an option explored with σ ≤ σ_freeze (the schedule's
+    floor) does not update A(x), with a slope that eq. 19 climbs at any larger σ or with no
+    policy kept; V and the map learn as without it."""
+    config = replace(ONE_FIELD, policy_learning_rate=50.0, policy_td_rate=3.0)
+    frozen = replace(config, policy_freeze_sigma=0.01)
+    x, u, x_next = np.array([0.0, 0.1]), np.array([0.05, -0.05]), np.array([0.01, 0.2])
+    transition = SectionTransition(x, 0, u, 0.1, 0.9, x_next, fell=False, sigma=0.01)
+    learners = []
+    for cfg in (config, frozen):
+        learner = PoincareLearner(cfg)
+        for _ in range(30):
+            learner.value_model.update(np.array([0.01, 0.3]), [1.0])
+            learner.value_model.update(np.array([0.01, 0.1]), [0.0])
+        for du in (-0.05, 0.0, 0.05):
+            learner.poincare_maps[0].update(np.array([0.0, 0.1, du, -du]), [0.01, 0.2 + du])
+        learner.keep_policy()
+        policy_before = bytes(learner.policy_model.to_bytes())
+        step = learner.learn(transition)
+        learners.append(learner)
+        if cfg is frozen:
+            assert step.policy_step == (0.0, 0.0)
+            assert bytes(learner.policy_model.to_bytes()) == policy_before
+        else:
+            assert np.abs(step.policy_step).max() > 1e-3, "unfrozen, the policy moves"
+    free, held = learners
+    assert bytes(free.value_model.to_bytes()) == bytes(held.value_model.to_bytes())
+    assert bytes(free.poincare_maps[0].to_bytes()) == bytes(held.poincare_maps[0].to_bytes())
+    # _learn_with_a_slope keeps no policy: the same σ then learns, as does σ above σ_freeze.
+    for sigma in (0.01, 0.0101):
+        np.testing.assert_array_equal(_policy_step(frozen, sigma), _policy_step(config, sigma))
+
+
 def test_a_td_rate_adds_the_actor_critic_step_to_eq_19() -> None:
     """α_δ > 0: the step is eq. 19's plus α_δ·δ·(u − A(x)), δ the option's TD error and A(x)
     the mean before the update; with α = 0 it is that term alone."""
@@ -692,11 +725,11 @@ def test_a_checkpoint_from_before_the_later_settings_resumes_as_it_learned() -> 
     existed is read with each at the value it learned with (the maps at the shared λ)."""
     config = replace(LearnerConfig(), forgetting=0.99, map_forgetting=1.0,
                      policy_trust_region=0.5, sigma_learning_rate=0.3, policy_rate_sigma_ref=0.3,
-                     policy_td_rate=2.0, p0=100.0, policy_p0=1.0)
+                     policy_td_rate=2.0, p0=100.0, policy_p0=1.0, policy_freeze_sigma=0.01)
     state = PoincareLearner(config).to_dict()
     for name in ("map_forgetting", "policy_trust_region", "sigma_learning_rate",
                  "sigma_scale_min", "sigma_scale_max", "policy_rate_sigma_ref", "policy_td_rate",
-                 "policy_p0", "initial_action"):
+                 "policy_p0", "initial_action", "policy_freeze_sigma"):
         del state["config"][name]
     restored = PoincareLearner.from_dict({**state, "format": 1}).config
     assert restored == replace(

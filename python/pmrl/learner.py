@@ -287,7 +287,12 @@ class PoincareLearner:
            ``policy_trust_region`` κ > 0 each component of the step is first clipped to
            ±κ·σ·exp(ℓ), the option's exploration: the model's slope is trusted only as far as
            the actions it was fitted on, and the Gaussian policy moves by at most KL = κ²/2 per
-           action and update.
+           action and update. With ``policy_freeze_sigma`` σ_freeze > 0 the policy is not
+           updated at all for an option explored with 0 < σ ≤ σ_freeze while a policy is kept
+           (:meth:`keep_policy`; the trainer's rollback keeps the best successful greedy one):
+           its step is reported as 0 and its target as the clipped mean. So the policy stops
+           learning at the schedule's floor once it has walked, and a seed that has not yet
+           walked learns on; V, the maps and a learned σ scale always learn.
 
         Why this order: δ must be eq. 15's error of the value function that produced it, so it
         is computed first; the policy step reads the map and V, so it comes last and uses both
@@ -329,6 +334,13 @@ class PoincareLearner:
             self._learn_exploration_scale(t, td_error, mean, scale)
 
         nominal = np.clip(mean, self._low, self._high)
+        if 0 < t.sigma <= c.policy_freeze_sigma and self.has_kept_policy:
+            return LearnStep(
+                td_error=td_error,
+                value_target=value_target,
+                policy_step=tuple(0.0 for _ in nominal),
+                policy_target=tuple(float(v) for v in nominal),
+            )
         policy_step = self._policy_rate(t.sigma) * self._ascent_direction(t.section, t.x, nominal)
         if c.policy_td_rate > 0:
             policy_step = policy_step + c.policy_td_rate * td_error * (t.u - mean)

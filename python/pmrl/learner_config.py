@@ -42,6 +42,7 @@ _ADDED_LATER: dict[str, Any] = {
     "sigma_scale_max": 1.0,
     "policy_rate_sigma_ref": 0.0,
     "policy_td_rate": 0.0,
+    "policy_freeze_sigma": 0.0,
     "policy_p0": 1.0e4,  # a saved table's own p0 when it has one (the shared prior)
     "initial_action": (),
 }
@@ -130,6 +131,15 @@ class LearnerConfig:
         "the schedule, so the policy moves at full rate while it explores widely and slows as "
         "σ falls to its floor (a Robbins-Monro decay tied to exploration); 0 = constant α "
         "(the paper)",
+    )
+    policy_freeze_sigma: float = setting(
+        0.0,
+        "σ_freeze [rad]: A(x) is not updated (neither eq. 19 nor the actor-critic step) for "
+        "options explored with σ ≤ σ_freeze, σ the schedule's, while a policy is kept (the "
+        "trainer's rollback keeps the best successful greedy one, trial.rollback_margin > 0). "
+        "Set to the schedule's floor, the policy stops learning once σ reaches it and the "
+        "policy has walked: there the maps' ∂f/∂u is fitted on σ-sized action differences and "
+        "eq. 19 climbs that noise; V and the maps learn on; 0 = never (the paper)",
     )
     policy_td_rate: float = setting(
         0.0,
@@ -263,6 +273,12 @@ class LearnerConfig:
             math.isfinite(self.policy_rate_sigma_ref) and self.policy_rate_sigma_ref >= 0,
             "policy_rate_sigma_ref",
             self.policy_rate_sigma_ref,
+            "a finite number >= 0 [rad]",
+        )
+        require(
+            math.isfinite(self.policy_freeze_sigma) and self.policy_freeze_sigma >= 0,
+            "policy_freeze_sigma",
+            self.policy_freeze_sigma,
             "a finite number >= 0 [rad]",
         )
         require(
