@@ -596,20 +596,30 @@ def test_each_model_family_forgets_with_its_own_lambda() -> None:
     assert [model.forgetting for model in models] == [1.0] * 4
 
 
-def _learn_with_a_slope(
-    config: LearnerConfig, sigma: float
-) -> tuple[LearnStep, NDArray[np.float64]]:
-    """One transition's updates, after giving V and the map a slope to climb, with A(x) before
-    them."""
-    x, u, x_next = np.array([0.0, 0.1]), np.array([0.05, -0.05]), np.array([0.01, 0.2])
+def _learner_with_a_slope(config: LearnerConfig) -> PoincareLearner:
+    """A learner whose V and first map give eq. 19 a slope to climb at x = (0, 0.1)."""
     learner = PoincareLearner(config)
     for _ in range(30):
         learner.value_model.update(np.array([0.01, 0.3]), [1.0])
         learner.value_model.update(np.array([0.01, 0.1]), [0.0])
     for du in (-0.05, 0.0, 0.05):
         learner.poincare_maps[0].update(np.array([0.0, 0.1, du, -du]), [0.01, 0.2 + du])
-    mean = np.asarray(learner.policy_model.predict(x))
-    transition = SectionTransition(x, 0, u, 0.1, 0.9, x_next, fell=False, sigma=sigma)
+    return learner
+
+
+def _transition(sigma: float) -> SectionTransition:
+    x, u, x_next = np.array([0.0, 0.1]), np.array([0.05, -0.05]), np.array([0.01, 0.2])
+    return SectionTransition(x, 0, u, 0.1, 0.9, x_next, fell=False, sigma=sigma)
+
+
+def _learn_with_a_slope(
+    config: LearnerConfig, sigma: float
+) -> tuple[LearnStep, NDArray[np.float64]]:
+    """One transition's updates, after giving V and the map a slope to climb, with A(x) before
+    them."""
+    learner = _learner_with_a_slope(config)
+    transition = _transition(sigma)
+    mean = np.asarray(learner.policy_model.predict(transition.x))
     return learner.learn(transition), mean
 
 
@@ -644,19 +654,12 @@ def test_a_freeze_sigma_leaves_a_kept_policy_unchanged_at_and_below_it() -> None
     policy kept; V and the map learn as without it."""
     config = replace(ONE_FIELD, policy_learning_rate=50.0, policy_td_rate=3.0)
     frozen = replace(config, policy_freeze_sigma=0.01)
-    x, u, x_next = np.array([0.0, 0.1]), np.array([0.05, -0.05]), np.array([0.01, 0.2])
-    transition = SectionTransition(x, 0, u, 0.1, 0.9, x_next, fell=False, sigma=0.01)
     learners = []
     for cfg in (config, frozen):
-        learner = PoincareLearner(cfg)
-        for _ in range(30):
-            learner.value_model.update(np.array([0.01, 0.3]), [1.0])
-            learner.value_model.update(np.array([0.01, 0.1]), [0.0])
-        for du in (-0.05, 0.0, 0.05):
-            learner.poincare_maps[0].update(np.array([0.0, 0.1, du, -du]), [0.01, 0.2 + du])
+        learner = _learner_with_a_slope(cfg)
         learner.keep_policy()
         policy_before = bytes(learner.policy_model.to_bytes())
-        step = learner.learn(transition)
+        step = learner.learn(_transition(sigma=0.01))
         learners.append(learner)
         if cfg is frozen:
             assert step.policy_step == (0.0, 0.0)
