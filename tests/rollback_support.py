@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import functools
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 from pmrl import Config, load_config, train
 from pmrl.trainer import GreedyWalk
@@ -42,14 +42,11 @@ def first_greedy_drop(
     """
     with tempfile.TemporaryDirectory() as out:
         run = train(rollback_config(max_trials, 0.0, seed), out_dir=out, progress=False)
-    best: float | None = None
-    for evaluation in run.evaluations:
+    for evaluation, best in _with_best_before(run.evaluations):
         if best is not None:
             drop = (best - evaluation.trial_return) / abs(best)
             if drop > more_than:
                 return evaluation.trial, drop
-        if evaluation.success:
-            best = evaluation.trial_return if best is None else max(best, evaluation.trial_return)
     raise AssertionError(
         f"sim seed {seed}: no greedy evaluation dropped more than {more_than:.0%} below the best "
         f"in {max_trials} trials"
@@ -60,11 +57,20 @@ def restored_after(evaluations: Sequence[GreedyWalk], margin: float) -> list[int
     """The trials of the evaluations whose return is more than ``margin``·|best| below the best
     successful one before them: those a rollback at ``margin`` restores the policy after (none
     at margin 0), found from the returns alone."""
-    restored = []
+    return [
+        evaluation.trial
+        for evaluation, best in _with_best_before(evaluations)
+        if margin > 0 and best is not None and evaluation.trial_return < best - margin * abs(best)
+    ]
+
+
+def _with_best_before(
+    evaluations: Sequence[GreedyWalk],
+) -> Iterator[tuple[GreedyWalk, float | None]]:
+    """Each evaluation with the highest return of the successful ones before it (None: none
+    succeeded yet), the ``best`` of the rollback's rule."""
     best: float | None = None
     for evaluation in evaluations:
-        if margin > 0 and best is not None and evaluation.trial_return < best - margin * abs(best):
-            restored.append(evaluation.trial)
+        yield evaluation, best
         if evaluation.success:
             best = evaluation.trial_return if best is None else max(best, evaluation.trial_return)
-    return restored
