@@ -116,6 +116,8 @@ def test_the_discount_and_the_trial_limits_have_one_home_the_walker() -> None:
         "robust_angle_noise_rad",
         "robust_velocity_noise_m_s",
         "rollback_margin",
+        "success_scale_rate",
+        "success_scale_target",
     }
 
 
@@ -216,6 +218,22 @@ def test_ill_typed_field_in_a_toml_file_is_named(tmp_path: Path) -> None:
         ({"trial.rollback_margin": -0.1}, "trial.rollback_margin"),
         ({"trial.rollback_margin": float("inf")}, "trial.rollback_margin"),
         ({"trial.rollback_margin": 0.1, "trial.evaluate_every": 0}, "trial.rollback_margin"),
+        ({"trial.success_scale_rate": -0.2}, "trial.success_scale_rate"),
+        ({"trial.success_scale_rate": float("nan")}, "trial.success_scale_rate"),
+        (
+            {
+                "trial.success_scale_rate": 0.2,
+                "trial.evaluate_every": 0,
+                "trial.rollback_margin": 0,
+            },
+            "trial.success_scale_rate",
+        ),
+        ({"trial.success_scale_target": 0.0}, "trial.success_scale_target"),
+        ({"trial.success_scale_target": 1.0}, "trial.success_scale_target"),
+        (
+            {"trial.success_scale_rate": 0.2, "learner.sigma_learning_rate": 0.02},
+            "trial.success_scale_rate",
+        ),
     ],
 )
 def test_out_of_range_values_are_named(overrides: dict, path: str) -> None:
@@ -307,6 +325,12 @@ def test_a_saved_config_from_before_the_rollback_runs_without_one() -> None:
     saved = load_config("sim").to_dict()
     del saved["trial"]["rollback_margin"]
     assert Config.from_dict(saved).trial.rollback_margin == 0.0
+
+
+def test_a_saved_config_from_before_the_success_rule_explores_by_the_schedule() -> None:
+    saved = load_config("sim").to_dict()
+    del saved["trial"]["success_scale_rate"], saved["trial"]["success_scale_target"]
+    assert Config.from_dict(saved).trial == load_config("sim").trial
 
 
 def test_the_warm_start_example_is_the_sim_preset_with_three_learner_keys_and_no_rollback() -> None:

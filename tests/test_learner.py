@@ -581,6 +581,32 @@ def test_learned_sigma_survives_the_checkpoint() -> None:
     assert not np.array_equal(learner.exploration_scale, [1.0, 1.0])
 
 
+def test_a_set_exploration_scale_widens_the_noise_and_survives_the_checkpoint() -> None:
+    learner = PoincareLearner(LearnerConfig())
+    x = np.array([0.0, 0.1])
+    wide = learner.act(x, 0.05, np.random.default_rng(3)) - learner.greedy(x)
+    learner.set_exploration_scale(0.25)
+    narrow = learner.act(x, 0.05, np.random.default_rng(3)) - learner.greedy(x)
+    np.testing.assert_allclose(narrow, 0.25 * wide, rtol=1e-12)
+    restored = PoincareLearner.from_dict(pickle.loads(pickle.dumps(learner.to_dict())))
+    np.testing.assert_allclose(restored.exploration_scale, [0.25, 0.25], rtol=1e-15)
+
+
+@pytest.mark.parametrize("scale", [0.05, 1.5, float("nan"), float("inf"), True, "0.5"])
+def test_a_bad_exploration_scale_is_refused_and_changes_nothing(scale: object) -> None:
+    learner = PoincareLearner(LearnerConfig())
+    learner.set_exploration_scale(0.5)
+    with pytest.raises(ValueError, match="scale = "):
+        learner.set_exploration_scale(scale)  # type: ignore[arg-type]
+    np.testing.assert_allclose(learner.exploration_scale, [0.5, 0.5], rtol=1e-15)
+
+
+def test_a_learned_exploration_scale_cannot_be_set() -> None:
+    learner = PoincareLearner(replace(LearnerConfig(), sigma_learning_rate=0.3))
+    with pytest.raises(ValueError, match="sigma_learning_rate"):
+        learner.set_exploration_scale(0.5)
+
+
 def test_each_model_family_forgets_with_its_own_lambda() -> None:
     config = replace(
         LearnerConfig(),

@@ -202,6 +202,42 @@ def test_ctrl_c_saves_the_last_complete_trial_and_resume_is_bit_identical(
     assert resumed.config == whole.config
 
 
+def test_sigma_follows_success_after_the_first_greedy_walk_and_resumes_bit_identically(
+    tmp_path: Path,
+) -> None:
+    """``trial.success_scale_rate``: seed 0's greedy policy first walks after trial 2; of the
+    exploratory trials 3-7, the fall of trial 7 shrinks σ for trial 8 by exp(−rate·target)
+    (the four successes before it cannot widen it beyond sigma_scale_max = 1)."""
+    rule = {"trial.n_trials": 8, "trial.evaluate_every": 1, "trial.success_scale_rate": 0.5}
+    config = short_config(**rule)
+    whole = train(config, out_dir=tmp_path, run_name="whole", progress=False)
+    assert [e.success for e in whole.evaluations][:2] == [False, True]
+    assert [r.success for r in whole.records][2:7] == [True, True, True, True, False]
+    rate, target = config.trial.success_scale_rate, config.trial.success_scale_target
+    np.testing.assert_allclose(whole.learner.exploration_scale, [math.exp(-rate * target)] * 2)
+    train(
+        short_config(**{**rule, "trial.success_scale_rate": 0.0}),
+        out_dir=tmp_path,
+        run_name="plain",
+        progress=False,
+    )
+    plain_rows = reproducible(read_rows(tmp_path / "plain" / "trials.csv"))
+    whole_rows = reproducible(read_rows(tmp_path / "whole" / "trials.csv"))
+    assert plain_rows[:7] == whole_rows[:7], "the schedule's σ until the fall after the walk"
+    assert plain_rows[7] != whole_rows[7]
+
+    options_before_trial_8 = sum(r.options for r in whole.records[:7])
+    walker = InterruptingWalker(config, interrupt_at_option=options_before_trial_8 + 1)
+    with pytest.raises(TrainingInterrupted):
+        train(config, out_dir=tmp_path, run_name="cut", progress=False, walker=walker)
+    resumed = train(resume=tmp_path / "cut", progress=False)
+    assert resumed.learner.to_dict() == whole.learner.to_dict()
+    assert reproducible(read_rows(tmp_path / "cut" / "trials.csv")) == reproducible(
+        read_rows(tmp_path / "whole" / "trials.csv")
+    )
+    assert resumed.evaluations == whole.evaluations
+
+
 def test_a_killed_process_resumes_to_the_uninterrupted_result(tmp_path: Path) -> None:
     config = short_config(**{"trial.n_trials": 30})
     config_file = tmp_path / "short.toml"

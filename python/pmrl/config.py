@@ -76,6 +76,16 @@ class TrialConfig:
         "of |best| below the best (V and the maps keep learning); the final policy is the "
         "restored one. 0: off (the paper)",
     )
+    success_scale_rate: float = setting(
+        0.0,
+        "exploration that follows success: once a greedy evaluation has succeeded, the factor "
+        "on σ is multiplied by exp(rate·(s − success_scale_target)) after each exploratory "
+        "trial (s = 1 for a success, 0 for a fall), within the learner's [sigma_scale_min, "
+        "sigma_scale_max]; needs learner.sigma_learning_rate = 0. 0: off (the paper)",
+    )
+    success_scale_target: float = setting(
+        0.5, "the exploratory trials' success rate that success_scale_rate steers σ to, in (0, 1)"
+    )
 
     def __post_init__(self) -> None:
         coerce_fields(self)
@@ -94,7 +104,12 @@ class TrialConfig:
             "a finite speed >= 0 m/s",
         )
         require(self.robust_starts >= 0, "robust_starts", self.robust_starts, "an integer >= 0")
-        for name in ("robust_angle_noise_rad", "robust_velocity_noise_m_s", "rollback_margin"):
+        for name in (
+            "robust_angle_noise_rad",
+            "robust_velocity_noise_m_s",
+            "rollback_margin",
+            "success_scale_rate",
+        ):
             value = getattr(self, name)
             require(math.isfinite(value) and value >= 0, name, value, "a finite number >= 0")
         require(
@@ -104,12 +119,26 @@ class TrialConfig:
             f"0 with evaluate_every = {self.evaluate_every} (a rollback needs greedy evaluations "
             "during the run)",
         )
+        require(
+            math.isfinite(self.success_scale_target) and 0 < self.success_scale_target < 1,
+            "success_scale_target",
+            self.success_scale_target,
+            "a success rate in (0, 1)",
+        )
+        require(
+            self.success_scale_rate == 0 or self.evaluate_every >= 1,
+            "success_scale_rate",
+            self.success_scale_rate,
+            f"0 with evaluate_every = {self.evaluate_every} (the rule starts at the first "
+            "successful greedy evaluation during the run)",
+        )
 
     @staticmethod
     def complete_saved(data: Mapping[str, Any]) -> dict[str, Any]:
         """A saved ``[trial]`` table with each field added since it was written set to the
-        value it ran with: no rollback."""
-        return {"rollback_margin": 0.0, **data}
+        value it ran with: no rollback, σ not following success."""
+        earlier = {"rollback_margin": 0.0, "success_scale_rate": 0.0, "success_scale_target": 0.5}
+        return {**earlier, **data}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> TrialConfig:
@@ -152,6 +181,13 @@ class Config:
             if not isinstance(value, section_type):
                 raise ConfigError(name, value, f"a {section_type.__name__}")
         object.__setattr__(self, "walker", _checked_table("walker", self.walker))
+        if self.trial.success_scale_rate > 0 and self.learner.sigma_learning_rate > 0:
+            raise ConfigError(
+                "trial.success_scale_rate",
+                self.trial.success_scale_rate,
+                f"0 with learner.sigma_learning_rate = {self.learner.sigma_learning_rate} (one "
+                "rule sets the factor on σ: the success rule or the learned one)",
+            )
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Config:

@@ -212,6 +212,29 @@ class PoincareLearner:
         ``sigma_learning_rate > 0``); :meth:`act` explores with σ·exp(ℓ)."""
         return np.exp(self._log_scale)
 
+    def set_exploration_scale(self, scale: float) -> None:
+        """Set the factor exp(ℓ) on the schedule's σ to ``scale`` for every action: the trainer's
+        success rule (``trial.success_scale_rate``), which needs ``sigma_learning_rate = 0``.
+        A ValueError, and no change, unless ``scale`` is a finite number within
+        [``sigma_scale_min``, ``sigma_scale_max``]."""
+        c = self._config
+        if not (
+            isinstance(scale, (int, float))
+            and not isinstance(scale, bool)
+            and math.isfinite(scale)
+            and c.sigma_scale_min <= scale <= c.sigma_scale_max
+        ):
+            raise ValueError(
+                f"scale = {scale!r}: expected a finite number in "
+                f"[{c.sigma_scale_min}, {c.sigma_scale_max}] (sigma_scale_min, sigma_scale_max)"
+            )
+        if c.sigma_learning_rate > 0:
+            raise ValueError(
+                f"set_exploration_scale() with sigma_learning_rate = {c.sigma_learning_rate}: "
+                "expected 0 (the scale is learned then)"
+            )
+        self._log_scale = np.full(c.n_actions, math.log(scale))
+
     @property
     def has_kept_policy(self) -> bool:
         """Whether :meth:`keep_policy` has made a copy of A(x) that

@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import operator
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from pmrl._fields import coerce_fields, reject_unknown, require, setting
@@ -85,3 +85,21 @@ class LinearDecaySigma:
     def to_dict(self) -> dict[str, Any]:
         """The fields as a plain dict, the inverse of :meth:`from_dict`."""
         return dataclasses.asdict(self)
+
+
+def success_scale(
+    successes: Sequence[bool], *, rate: float, target: float, low: float, high: float
+) -> float:
+    """The factor on σ that keeps the exploratory trials succeeding at about ``target``.
+
+    ``successes`` holds the success test's outcome of each exploratory trial since the policy
+    first walked. The factor starts at 1, clipped to [``low``, ``high``]. After each trial it is
+    multiplied by exp(``rate``·(s − ``target``)), with s = 1 for a success and 0 for a fall, and
+    clipped again. A run of falls shrinks σ by exp(−rate·target) per trial; every success widens it
+    by exp(rate·(1 − target)). It is Rechenberg's success rule for evolution strategies (1973;
+    target 1/5 there) applied to the policy's exploration. ``rate = 0`` gives 1, clipped.
+    """
+    factor = min(high, max(low, 1.0))
+    for success in successes:
+        factor = min(high, max(low, factor * math.exp(rate * (float(success) - target))))
+    return factor

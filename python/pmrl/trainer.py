@@ -52,6 +52,7 @@ from pmrl._run_files import RunFiles
 from pmrl.config import Config, TrialConfig, load_config
 from pmrl.learner import PoincareLearner, SectionTransition
 from pmrl.learning_metrics import LearningScores, learning_scores
+from pmrl.schedules import success_scale
 
 CONFIG_NAME = "config.toml"
 TRIALS_NAME = "trials.csv"
@@ -425,6 +426,10 @@ def train(
             for trial in range(len(records) + 1, limits.n_trials + 1):
                 started = time.perf_counter()
                 sigma = config.schedule(trial)
+                if limits.success_scale_rate > 0:
+                    learner.set_exploration_scale(
+                        _success_scale(config, learner, records, evaluations)
+                    )
                 seed = reset_seed(limits.seed, trial)
                 outcome = run_trial(
                     walker,
@@ -487,6 +492,27 @@ def train(
         config=config,
         robust_walks=tuple(robust),
         phase_wall_s=phases,
+    )
+
+
+def _success_scale(
+    config: Config,
+    learner: PoincareLearner,
+    records: Sequence[TrialRecord],
+    evaluations: Sequence[Evaluation],
+) -> float:
+    """The factor on σ for the next trial under ``trial.success_scale_rate``: the success rule
+    (:func:`pmrl.schedules.success_scale`) over the exploratory trials after the first
+    successful greedy evaluation. It is derived from the run's records, not stored, so a resumed
+    run explores exactly as an uninterrupted one."""
+    walked = next((e.trial for e in evaluations if e.success), None)
+    successes = [] if walked is None else [r.success for r in records if r.trial > walked]
+    return success_scale(
+        successes,
+        rate=config.trial.success_scale_rate,
+        target=config.trial.success_scale_target,
+        low=learner.config.sigma_scale_min,
+        high=learner.config.sigma_scale_max,
     )
 
 
