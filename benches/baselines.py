@@ -160,12 +160,12 @@ RECIPE = (
     "--methods cmaes-const,cmaes-linear --seeds 0-9 --budget 2000",
     "--methods sac --seeds 0-9 --budget 300",
     "--methods ppo --seeds 0-9 --budget 2000",
-    "--methods sac-biped --seeds 0-4 --biped-ticks 500000",
+    "--methods sac-biped --seeds 0-1 --biped-ticks 500000",
     "--report-only",
 )
 """The runs behind docs/baselines.md, in the order they can be run (each resumable): pmrl on
-its held-out seeds, the other methods, tuned on no seed, on seeds 0-9 (0-4 for the costly
-tick-level SAC)."""
+its held-out seeds, the other methods, tuned on no seed, on seeds 0-9 (0-1 for the costly
+tick-level SAC, 18 min per seed here)."""
 
 DOC_TEMPLATE = """# Baselines: how many trials do other methods need?
 
