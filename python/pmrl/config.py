@@ -84,7 +84,9 @@ class TrialConfig:
         "sigma_scale_max]; needs learner.sigma_learning_rate = 0. 0: off (the paper)",
     )
     success_scale_target: float = setting(
-        0.5, "the exploratory trials' success rate that success_scale_rate steers σ to, in (0, 1)"
+        0.2,
+        "the exploratory trials' success rate that success_scale_rate steers σ to, in (0, 1); "
+        "0.2 is Rechenberg's 1/5",
     )
 
     def __post_init__(self) -> None:
@@ -137,7 +139,7 @@ class TrialConfig:
     def complete_saved(data: Mapping[str, Any]) -> dict[str, Any]:
         """A saved ``[trial]`` table with each field added since it was written set to the
         value it ran with: no rollback, σ not following success."""
-        earlier = {"rollback_margin": 0.0, "success_scale_rate": 0.0, "success_scale_target": 0.5}
+        earlier = {"rollback_margin": 0.0, "success_scale_rate": 0.0, "success_scale_target": 0.2}
         return {**earlier, **data}
 
     @classmethod
